@@ -1,0 +1,380 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Reading uvms_sim_ros bags into per-topic numpy arrays.
+
+:func:`open_bag` reads a bag directory (or a bare ``.mcap`` / ``.db3`` file) with rosbags,
+decodes every known topic of :mod:`uvms_sim_ros.bag.topics` and returns a :class:`BagData`.
+An unfinalized bag (no ``metadata.yaml``: the recorder was killed) is read up to its last
+flush. Every failure -- missing path, truncated or corrupt file, missing topic, type mismatch
+-- is a :class:`uvms_sim_ros.errors.BagError` naming the file and the problem.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import tempfile
+from typing import Any, Callable, Iterator, Mapping
+
+import numpy as np
+
+from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
+from uvms_sim_ros.bag.runinfo import RunInfo
+from uvms_sim_ros.errors import BagError
+
+__all__ = ['BagData', 'Series', 'open_bag', 'quaternion_to_euler']
+
+
+def quaternion_to_euler(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (phi, theta, psi) in rad of unit quaternions ``q`` (..., 4) = x y z w.
+
+    phi = atan2(2(w x + y z), 1 - 2(x^2 + y^2)), theta = asin(2(w y - z x)),
+    psi = atan2(2(w z + x y), 1 - 2(y^2 + z^2)) (Fossen 2011, eq. 2.68-2.70 for R_zyx).
+    """
+    q = np.asarray(q, dtype=float)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.stack([phi, theta, psi], axis=-1)
+
+
+@dataclass(frozen=True)
+class Series:
+    """The messages of one topic as arrays (one row per message, in bag order).
+
+    Attributes:
+        topic: absolute topic name.
+        msgtype: ROS type name.
+        t_ns: bag timestamps (simulation time, int64 ns).
+        fields: decoded arrays; ``'stamp'`` (s) is the header stamp where the type has one.
+
+    """
+
+    topic: str
+    msgtype: str
+    t_ns: np.ndarray
+    fields: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def t(self) -> np.ndarray:
+        """Bag timestamps in seconds (simulation time)."""
+        return self.t_ns.astype(np.float64) * 1e-9
+
+    @property
+    def stamp(self) -> np.ndarray:
+        """Header stamps (s) when the type has a header, else the bag timestamps."""
+        return self.fields['stamp'] if 'stamp' in self.fields else self.t
+
+    def __getitem__(self, key: str) -> Any:
+        """One decoded field, e.g. ``bag.odom['position']``."""
+        try:
+            return self.fields[key]
+        except KeyError:
+            raise KeyError(f'{self.topic} ({self.msgtype}) has no field {key!r}; fields: '
+                           f'{sorted(self.fields)}') from None
+
+    def __len__(self) -> int:
+        """Number of messages."""
+        return int(self.t_ns.size)
+
+
+def _stamp(header_stamp: Any) -> float:
+    return header_stamp.sec + header_stamp.nanosec * 1e-9
+
+
+def _xyz(v: Any) -> list[float]:
+    return [v.x, v.y, v.z]
+
+
+def _quat(q: Any) -> list[float]:
+    return [q.x, q.y, q.z, q.w]
+
+
+def _dec_odom(m: Any) -> dict[str, Any]:
+    p, tw = m.pose.pose, m.twist.twist
+    return {'stamp': _stamp(m.header.stamp), 'position': _xyz(p.position),
+            'quaternion': _quat(p.orientation),
+            'twist': _xyz(tw.linear) + _xyz(tw.angular)}
+
+
+def _dec_pose(m: Any) -> dict[str, Any]:
+    return {'stamp': _stamp(m.header.stamp), 'position': _xyz(m.pose.position),
+            'quaternion': _quat(m.pose.orientation)}
+
+
+def _dec_wrench(m: Any) -> dict[str, Any]:
+    return {'stamp': _stamp(m.header.stamp),
+            'wrench': _xyz(m.wrench.force) + _xyz(m.wrench.torque)}
+
+
+def _dec_vector(m: Any) -> dict[str, Any]:
+    return {'stamp': _stamp(m.header.stamp), 'vector': _xyz(m.vector)}
+
+
+def _dec_array(m: Any) -> dict[str, Any]:
+    return {'data': np.asarray(m.data, dtype=float)}
+
+
+def _dec_clock(m: Any) -> dict[str, Any]:
+    return {'clock': _stamp(m.clock)}
+
+
+def _dec_joints(m: Any) -> dict[str, Any]:
+    names = list(m.name)
+    order = [names.index(j) if j in names else -1 for j in tp.JOINT_NAMES]
+
+    def pick(values: Any) -> list[float]:
+        arr = np.asarray(values, dtype=float)
+        return [float(arr[i]) if 0 <= i < arr.size else float('nan') for i in order]
+
+    return {'stamp': _stamp(m.header.stamp), 'position': pick(m.position),
+            'velocity': pick(m.velocity), 'effort': pick(m.effort)}
+
+
+def _dec_applied(m: Any) -> dict[str, Any]:
+    return {'stamp': _stamp(m.stamp), 'step': int(m.step), 'dt': float(m.dt),
+            'u': np.asarray(m.u, dtype=float), 'source': str(m.source)}
+
+
+def _dec_string(m: Any) -> dict[str, Any]:
+    return {'data': str(m.data)}
+
+
+_DECODERS: dict[str, Callable[[Any], dict[str, Any]]] = {
+    tp.ODOM.name: _dec_odom,
+    tp.EE_POSE.name: _dec_pose,
+    tp.CMD_WRENCH.name: _dec_wrench,
+    tp.CMD_CURRENT.name: _dec_vector,
+    tp.CMD_MOTOR_TORQUE.name: _dec_array,
+    tp.CLOCK.name: _dec_clock,
+    tp.JOINT_STATES.name: _dec_joints,
+    tp.APPLIED_INPUT.name: _dec_applied,
+    tp.RUN_INFO.name: _dec_string,
+}
+
+
+def _stack(name: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Column arrays of decoded rows (ragged float arrays stay a list)."""
+    out: dict[str, Any] = {}
+    if not rows:
+        return out
+    for key in rows[0]:
+        values = [r[key] for r in rows]
+        if isinstance(values[0], str):
+            out[key] = values
+        elif isinstance(values[0], np.ndarray) and len({v.shape for v in values}) > 1:
+            out[key] = values
+        else:
+            out[key] = np.asarray(values, dtype=np.int64 if key == 'step' else np.float64)
+    if name in (tp.ODOM.name, tp.EE_POSE.name):
+        out['euler'] = quaternion_to_euler(out['quaternion'])
+    if name == tp.JOINT_STATES.name:
+        out['alpha'], out['beta'] = out['position'][:, :2], out['position'][:, 2:]
+        out['alpha_dot'], out['beta_dot'] = out['velocity'][:, :2], out['velocity'][:, 2:]
+        out['tau_joint'], out['motor_effort'] = out['effort'][:, :2], out['effort'][:, 2:]
+    return out
+
+
+@dataclass
+class BagData:
+    """A decoded uvms_sim_ros bag.
+
+    Attributes:
+        path: the bag path as given.
+        storage: ``'mcap'`` or ``'sqlite3'``.
+        namespace: the namespace relative topics were found under.
+        recovered: True when the bag was not finalized and was read up to its last flush.
+        series: decoded topics by relative name (``'odom'``, ``'/clock'``, ...).
+        other_topics: topics that are not uvms topics, ``{absolute name: msgtype}``.
+        run_info: the :class:`RunInfo` record, or None when the bag has none.
+        custom_data: ``custom_data`` of metadata.yaml (empty for a recovered bag).
+
+    """
+
+    path: Path
+    storage: str
+    namespace: str
+    recovered: bool
+    series: dict[str, Series]
+    other_topics: dict[str, str]
+    run_info: RunInfo | None
+    custom_data: dict[str, str]
+
+    def has(self, name: str) -> bool:
+        """True when the topic ``name`` (relative or ``/clock``) has messages."""
+        return name in self.series and len(self.series[name]) > 0
+
+    def get(self, name: str) -> Series:
+        """The :class:`Series` of topic ``name``; BagError when the bag has no such messages."""
+        if not self.has(name):
+            present = sorted(s.topic for s in self.series.values() if len(s)) + sorted(
+                self.other_topics)
+            raise BagError(f'{self.path}: no messages on topic '
+                           f'{tp.resolve(name, self.namespace)!r} (namespace '
+                           f'{self.namespace!r}); topics in the bag: {present}', path=self.path)
+        return self.series[name]
+
+    def require(self, *names: str) -> None:
+        """Raise BagError unless every topic in ``names`` has messages."""
+        for name in names:
+            self.get(name)
+
+    def require_run_info(self) -> RunInfo:
+        """The run_info record; BagError when the bag has none."""
+        if self.run_info is None:
+            self.get(tp.RUN_INFO.name)
+            raise BagError(f'{self.path}: the bag has no run_info record', path=self.path)
+        return self.run_info
+
+    odom = property(lambda self: self.get(tp.ODOM.name), doc='``odom`` series.')
+    joint_states = property(lambda self: self.get(tp.JOINT_STATES.name),
+                            doc='``joint_states`` series.')
+    ee_pose = property(lambda self: self.get(tp.EE_POSE.name),
+                       doc='``end_effector/pose`` series.')
+    cmd_wrench = property(lambda self: self.get(tp.CMD_WRENCH.name), doc='``cmd/wrench``.')
+    cmd_motor_torque = property(lambda self: self.get(tp.CMD_MOTOR_TORQUE.name),
+                                doc='``cmd/motor_torque`` series.')
+    cmd_current = property(lambda self: self.get(tp.CMD_CURRENT.name), doc='``cmd/current``.')
+    clock = property(lambda self: self.get(tp.CLOCK.name), doc='``/clock`` series.')
+    applied_input = property(lambda self: self.get(tp.APPLIED_INPUT.name),
+                             doc='``applied_input`` series.')
+
+
+def _infer_namespace(topic_names: list[str], custom: Mapping[str, str]) -> str:
+    if custom.get('uvms_sim_ros.namespace'):
+        return tp.normalize_namespace(custom['uvms_sim_ros.namespace'])
+    votes: Counter[str] = Counter()
+    for spec in tp.TOPICS:
+        if spec.name.startswith('/'):
+            continue
+        for topic in topic_names:
+            if topic == '/' + spec.name:
+                votes['/'] += 1
+            elif topic.endswith('/' + spec.name):
+                votes[topic[:-len(spec.name) - 1]] += 1
+    return votes.most_common(1)[0][0] if votes else '/'
+
+
+def _footer_ok(path: Path) -> bool:
+    """True when an MCAP file ends with the MCAP magic (i.e. it was finalized)."""
+    with path.open('rb') as f:
+        f.seek(0, os.SEEK_END)
+        if f.tell() < 8:
+            return False
+        f.seek(-8, os.SEEK_END)
+        return f.read(8) == b'\x89MCAP0\r\n'
+
+
+def _storage_name(store: Path) -> str:
+    return 'mcap' if store.suffix == '.mcap' else 'sqlite3'
+
+
+def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]:
+    """(path rosbags should read, storage name, recovered?)."""
+    if not path.exists():
+        raise BagError(f'{path}: no such bag (neither a directory nor a file exists)', path=path)
+    if path.is_dir():
+        store = storage_file(path)
+        if (path / 'metadata.yaml').exists():
+            damaged = store.suffix == '.mcap' and not _footer_ok(store)
+            if not (damaged and recover is True):
+                return path, _storage_name(store), False
+        elif recover is False:
+            raise BagError(f'{path}: the bag was not finalized (no metadata.yaml); '
+                           'pass recover=True to read it up to its last flush', path=path)
+    else:
+        store = path
+        if store.suffix not in ('.mcap', '.db3'):
+            raise BagError(f'{path}: not a bag: expected a bag directory or a .mcap/.db3 file',
+                           path=path)
+        if store.suffix == '.db3' or _footer_ok(store) or recover is False:
+            return store, _storage_name(store), False
+    fixed = Path(tmp) / store.name
+    if store.suffix == '.mcap':
+        repair_mcap(store, fixed)
+    else:
+        repair_sqlite3(store, fixed)
+    return fixed, _storage_name(store), True
+
+
+def _messages(reader: Any) -> Iterator[tuple[Any, int, bytes]]:
+    yield from reader.messages()
+
+
+def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
+             recover: bool | str = 'auto') -> BagData:
+    """Read and decode a uvms_sim_ros bag.
+
+    Args:
+        path: bag directory, or a bare ``.mcap`` / ``.db3`` storage file.
+        namespace: namespace of the relative topics; default: from the bag's metadata,
+            else inferred from the topic names.
+        recover: ``'auto'`` (default) reads an unfinalized bag (no metadata.yaml, or a bare
+            MCAP file without footer) up to its last complete record; ``True`` also repairs a
+            finalized bag whose MCAP file was truncated; ``False`` never repairs.
+
+    Raises:
+        BagError: missing path, not a bag, truncated or corrupt storage, a known topic with a
+            different message type, undecodable messages or run_info.
+
+    """
+    path = Path(path)
+    from rosbags.rosbag2 import Reader
+
+    with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
+        source, storage, recovered = _source(path, recover, tmp)
+        rows: dict[str, list[dict[str, Any]]] = {}
+        stamps: dict[str, list[int]] = {}
+        types: dict[str, str] = {}
+        try:
+            with Reader(source) as reader:
+                custom = dict(getattr(reader.storage, 'metadata').custom or {}) \
+                    if hasattr(reader.storage, 'metadata') else {}
+                topics = {c.topic: c.msgtype for c in reader.connections}
+                ns = tp.normalize_namespace(namespace) if namespace is not None else \
+                    _infer_namespace(list(topics), custom)
+                for topic, msgtype in topics.items():
+                    rel = tp.relative_name(topic, ns)
+                    if rel is not None and msgtype != tp.TOPIC_BY_NAME[rel].msgtype:
+                        raise BagError(f'{path}: topic {topic!r} has type {msgtype}, expected '
+                                       f'{tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
+                    types[topic] = msgtype
+                store = tp.typestore()
+                for conn, t_ns, raw in _messages(reader):
+                    rel = tp.relative_name(conn.topic, ns)
+                    if rel is None:
+                        continue
+                    try:
+                        msg = store.deserialize_cdr(raw, conn.msgtype)
+                        row = _DECODERS[rel](msg)
+                    except Exception as exc:  # noqa: BLE001 - any decode failure is corrupt data
+                        raise BagError(f'{path}: corrupt message on {conn.topic!r} at t = '
+                                       f'{t_ns * 1e-9:.9f} s ({conn.msgtype}): '
+                                       f'{type(exc).__name__}: {exc}', path=path) from exc
+                    rows.setdefault(rel, []).append(row)
+                    stamps.setdefault(rel, []).append(t_ns)
+        except BagError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
+            what = 'truncated or corrupt bag'
+            raise BagError(f'{path}: {what}: {type(exc).__name__}: {exc}', path=path) from exc
+
+    series: dict[str, Series] = {}
+    for rel, spec_rows in rows.items():
+        spec = tp.TOPIC_BY_NAME[rel]
+        series[rel] = Series(tp.resolve(rel, ns), spec.msgtype,
+                             np.asarray(stamps[rel], dtype=np.int64), _stack(rel, spec_rows))
+    other = {t: m for t, m in types.items() if tp.relative_name(t, ns) is None}
+    run_info = None
+    if tp.RUN_INFO.name in series:
+        text = series[tp.RUN_INFO.name]['data'][0]
+        try:
+            run_info = RunInfo.from_yaml(text)
+        except ValueError as exc:
+            raise BagError(f'{path}: bad run_info record: {exc}', path=path) from exc
+    return BagData(path=path, storage=storage, namespace=ns, recovered=recovered,
+                   series=series, other_topics=other, run_info=run_info, custom_data=custom)

@@ -1,0 +1,453 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Recording rosbag2 bags (metadata version 9, MCAP or sqlite3) with rosbags.
+
+:class:`BagRecorder` takes rclpy messages, rosbags messages or CDR bytes with SIMULATION time
+stamps (int nanoseconds) and writes them from a background thread fed by a bounded,
+lock-free queue, so that a real-time loop only pays for serialization and an append.
+
+Durability: every ``flush_interval`` seconds (wall clock, default 0.5 s) the writer thread
+closes the pending MCAP chunk and flushes the file (sqlite3: commits the open transaction), so a
+hard-killed process leaves a file readable up to the last flush (see
+:func:`uvms_sim_ros.bag.recovery.recover_bag`). ``close()`` finalizes the bag (MCAP summary,
+``metadata.yaml``); it is idempotent and safe to call from signal handlers and ``atexit``.
+"""
+
+from __future__ import annotations
+
+import atexit
+import collections
+import dataclasses
+import math
+import os
+from pathlib import Path
+import signal
+import struct
+import threading
+import time
+from typing import Any, Callable, Iterable, Sequence
+
+from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.runinfo import CUSTOM_DATA_KEY, RunInfo
+from uvms_sim_ros.errors import BagError
+
+__all__ = ['BagRecorder', 'close_on_signals', 'STORAGES', 'to_ns']
+
+STORAGES = ('mcap', 'sqlite3')
+_FLUSH = object()
+_CLOCK_HEADER = b'\x00\x01\x00\x00'
+_CLOCK = struct.Struct('<iI')
+
+
+def to_ns(seconds: float) -> int:
+    """Simulation time ``seconds`` (s) as integer nanoseconds (rounded to nearest)."""
+    return int(round(float(seconds) * 1e9))
+
+
+def _split_ns(t_ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of a ``builtin_interfaces/Time`` for ``t_ns`` (floor division)."""
+    sec, nsec = divmod(int(t_ns), 1_000_000_000)
+    return sec, nsec
+
+
+def _rclpy_msgtype(msg: Any) -> str | None:
+    """ROS type name ``pkg/msg/Name`` of an rclpy message instance, else ``None``."""
+    cls = type(msg)
+    if not hasattr(cls, '_TYPE_SUPPORT'):
+        return None
+    parts = cls.__module__.split('.')
+    if len(parts) < 2:
+        return None
+    return f'{parts[0]}/{parts[1]}/{cls.__name__}'
+
+
+class BagRecorder:
+    """Write a uvms_sim_ros bag (rosbag2 v9) from a real-time loop or an offline runner.
+
+    Args:
+        path: bag directory to create (must not exist; its parent is created).
+        storage: ``'mcap'`` (default) or ``'sqlite3'``.
+        namespace: node namespace under which relative topic names are resolved
+            (``None`` or ``'/'``: the root).
+        threaded: write from a background thread (default). ``False`` writes in the caller's
+            thread (fastest for an offline runner; flushes are then checked on each write).
+        queue_size: bound of the queue between the caller and the writer thread (messages).
+        on_full: ``'block'`` (wait for room, nothing lost; default) or ``'drop'`` (never wait;
+            lost messages are counted in :attr:`dropped` and in ``metadata.yaml``).
+        flush_interval: maximum wall-clock time (s) between two durability flushes, > 0.
+        fsync: also ``os.fsync`` at every flush (survives power loss, slower). A process kill
+            only needs the plain flush.
+
+    Raises:
+        BagError: the path exists already or cannot be created.
+        ValueError: a bad argument value (named in the message).
+
+    """
+
+    def __init__(self, path: str | os.PathLike[str], storage: str = 'mcap', *,
+                 namespace: str | None = None, threaded: bool = True,
+                 queue_size: int = 100_000, on_full: str = 'block',
+                 flush_interval: float = 0.5, fsync: bool = False) -> None:
+        """Create the bag and (if ``threaded``) start the writer thread."""
+        if storage not in STORAGES:
+            raise ValueError(f'BagRecorder storage = {storage!r}: expected one of {STORAGES}')
+        if on_full not in ('block', 'drop'):
+            raise ValueError(f"BagRecorder on_full = {on_full!r}: expected 'block' or 'drop'")
+        if int(queue_size) < 1:
+            raise ValueError(f'BagRecorder queue_size = {queue_size!r}: expected an integer >= 1')
+        if not (math.isfinite(flush_interval) and flush_interval > 0):
+            raise ValueError(f'BagRecorder flush_interval = {flush_interval!r} s: expected a '
+                             'finite value > 0')
+        self.path = Path(path)
+        self.storage = storage
+        self.namespace = tp.normalize_namespace(namespace)
+        self.threaded = bool(threaded)
+        self.queue_size = int(queue_size)
+        self.on_full = on_full
+        self.flush_interval = float(flush_interval)
+        self.fsync = bool(fsync)
+        #: messages handed to the storage so far (updated by the writer thread)
+        self.messages_written = 0
+        #: messages lost because the queue was full (``on_full='drop'``)
+        self.dropped = 0
+        #: writes that arrived after :meth:`close` (ignored)
+        self.late_writes = 0
+        #: number of durability flushes done
+        self.flushes = 0
+        self._custom: dict[str, str] = {}
+        self._queue: collections.deque[Any] = collections.deque()
+        self._resolved: dict[str, tuple[str, str | None]] = {}
+        self._types: dict[str, str] = {}
+        self._conns: dict[str, Any] = {}
+        self._stop = False
+        self._closed = False
+        self._finalized = False
+        self._error: BaseException | None = None
+        self._writer: Any = None
+        self._last_flush = time.monotonic()
+        self._dirty = False
+        self._thread: threading.Thread | None = None
+        if self.threaded:
+            ready = threading.Event()
+            self._thread = threading.Thread(target=self._run, args=(ready,),
+                                            name=f'BagRecorder({self.path.name})', daemon=True)
+            self._thread.start()
+            ready.wait()
+            if self._error is not None:
+                self._thread.join()
+                raise self._as_bag_error('cannot create the bag', self._error)
+        else:
+            try:
+                self._open()
+            except BaseException as exc:
+                raise self._as_bag_error('cannot create the bag', exc) from exc
+        atexit.register(self.close)
+
+    # ------------------------------------------------------------------ caller side
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` was called."""
+        return self._closed
+
+    def write(self, topic: str, msg: Any, t_ns: int, msgtype: str | None = None) -> bool:
+        """Record one message at simulation time ``t_ns`` (int ns).
+
+        Args:
+            topic: topic name, relative (resolved under the namespace) or absolute.
+            msg: an rclpy message (serialized here with ``rclpy.serialization``), a rosbags
+                message (serialized with the uvms typestore), or CDR ``bytes``.
+            t_ns: bag timestamp, simulation time in integer nanoseconds.
+            msgtype: ROS type name; needed only for bytes on a topic that is not one of
+                :data:`uvms_sim_ros.bag.topics.TOPICS`.
+
+        Returns:
+            True when queued (or written), False when dropped or after close.
+
+        Raises:
+            BagError: the writer thread failed earlier, or the type does not match the topic.
+
+        """
+        if self._closed:
+            self.late_writes += 1
+            return False
+        if self._error is not None:
+            raise self._as_bag_error('the bag writer failed', self._error)
+        entry = self._resolved.get(topic)
+        if entry is None:
+            name = tp.resolve(topic, self.namespace)
+            spec = tp.TOPIC_BY_NAME.get(tp.relative_name(name, self.namespace) or '')
+            entry = (name, spec.msgtype if spec else None)
+            self._resolved[topic] = entry
+        name, expected = entry
+        if isinstance(msg, (bytes, bytearray, memoryview)):
+            data = bytes(msg)
+            kind = msgtype or expected
+            if kind is None:
+                raise BagError(f'{self.path}: topic {name!r} is not a known uvms topic; pass '
+                               'msgtype= with CDR bytes', path=self.path)
+        else:
+            kind = getattr(msg, '__msgtype__', None)
+            if kind is not None:
+                data = bytes(tp.typestore().serialize_cdr(msg, kind))
+            else:
+                kind = _rclpy_msgtype(msg)
+                if kind is None:
+                    raise BagError(f'{self.path}: cannot record a {type(msg).__name__} on '
+                                   f'{name!r}: expected an rclpy or rosbags message or CDR '
+                                   'bytes', path=self.path)
+                from rclpy.serialization import serialize_message
+                data = serialize_message(msg)
+        known = self._types.get(name)
+        if known is None:
+            if expected is not None and kind != expected:
+                raise BagError(f'{self.path}: topic {name!r} carries {expected}, got {kind}',
+                               path=self.path)
+            self._types[name] = kind
+        elif known != kind:
+            raise BagError(f'{self.path}: topic {name!r} was recorded as {known}, got {kind}',
+                           path=self.path)
+        return self._put((name, kind, int(t_ns), data))
+
+    def write_clock(self, t_ns: int) -> bool:
+        """Record a ``rosgraph_msgs/msg/Clock`` on ``/clock`` holding ``t_ns``."""
+        sec, nsec = _split_ns(t_ns)
+        return self.write(tp.CLOCK.name, _CLOCK_HEADER + _CLOCK.pack(sec, nsec), t_ns)
+
+    def write_applied_input(self, t_ns: int, step: int, dt: float, u: Sequence[float],
+                            source: str) -> bool:
+        """Record the model input ``u`` that holds from physics step ``step`` on.
+
+        Args:
+            t_ns: simulation time of step ``step`` (``t0 + step * dt``), int ns.
+            step: physics step index k >= 0 from which ``u`` is applied.
+            dt: physics step (s).
+            u: the 11 model inputs in ``INPUT_NAMES`` order.
+            source: what caused it (topic name, ``'timeout'``, ``'reset'``, ``'initial'``).
+
+        """
+        import numpy as np
+
+        store = tp.typestore()
+        cls = store.types[tp.APPLIED_INPUT_TYPE]
+        time_cls = store.types['builtin_interfaces/msg/Time']
+        sec, nsec = _split_ns(t_ns)
+        values = np.array(u, dtype=np.float64).reshape(-1)
+        if values.size != len(tp.INPUT_NAMES_BAG):
+            raise ValueError(f'applied input u has {values.size} values, expected '
+                             f'{len(tp.INPUT_NAMES_BAG)} ({" ".join(tp.INPUT_NAMES_BAG)})')
+        if int(step) < 0:
+            raise ValueError(f'applied input step = {step!r}: expected an integer >= 0')
+        msg = cls(stamp=time_cls(sec=sec, nanosec=nsec), step=int(step), dt=float(dt),
+                  u=values, source=str(source))
+        return self.write(tp.APPLIED_INPUT.name, msg, t_ns)
+
+    def write_run_info(self, info: RunInfo, t_ns: int | None = None) -> bool:
+        """Record ``info`` on ``run_info`` (once, at the start) and keep it for metadata.yaml.
+
+        ``t_ns`` defaults to ``info.t0``; ``info.namespace`` is set to the recorder's.
+        """
+        if info.namespace != self.namespace:
+            info = dataclasses.replace(info, namespace=self.namespace)
+        text = info.to_yaml()
+        self._custom[CUSTOM_DATA_KEY] = text
+        msg = tp.typestore().types['std_msgs/msg/String'](data=text)
+        return self.write(tp.RUN_INFO.name, msg, to_ns(info.t0) if t_ns is None else t_ns)
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Add ``key: value`` to ``custom_data`` of metadata.yaml (written at close)."""
+        self._custom[str(key)] = str(value)
+
+    def flush(self, timeout: float | None = 10.0) -> bool:
+        """Write everything queued so far durably (MCAP chunk closed / sqlite commit).
+
+        Returns False when the writer did not finish within ``timeout`` seconds.
+        """
+        if self._closed:
+            return True
+        if not self.threaded:
+            self._flush_storage()
+            return True
+        done = threading.Event()
+        self._queue.append((_FLUSH, done))
+        ok = done.wait(timeout)
+        if self._error is not None:
+            raise self._as_bag_error('the bag writer failed', self._error)
+        return ok
+
+    def close(self, timeout: float | None = 30.0) -> None:
+        """Finalize the bag (idempotent; safe in signal handlers and atexit).
+
+        Everything queued before the call is written, then the MCAP summary / sqlite commit
+        and ``metadata.yaml``. Later writes are ignored (counted in :attr:`late_writes`).
+
+        Raises:
+            BagError: the writer failed (the bag may then lack metadata.yaml; it is still
+                readable up to its last flush).
+
+        """
+        self._closed = True
+        self._stop = True
+        if self._thread is not None:
+            if self._thread is not threading.current_thread():
+                self._thread.join(timeout)
+        else:
+            self._finalize()
+        try:
+            atexit.unregister(self.close)
+        except Exception:  # noqa: BLE001 - interpreter shutting down
+            pass
+        if self._error is not None:
+            err, self._error = self._error, None
+            raise self._as_bag_error('the bag could not be finalized', err)
+
+    def __enter__(self) -> BagRecorder:
+        """Return self (the bag is already open)."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the bag."""
+        self.close()
+
+    # ------------------------------------------------------------------ internals
+    def _as_bag_error(self, what: str, exc: BaseException) -> BagError:
+        if isinstance(exc, BagError):
+            return exc
+        return BagError(f'{self.path}: {what}: {type(exc).__name__}: {exc}', path=self.path)
+
+    def _put(self, item: tuple[str, str, int, bytes]) -> bool:
+        if not self.threaded:
+            self._handle(item)
+            if time.monotonic() - self._last_flush >= self.flush_interval:
+                self._flush_storage()
+            return True
+        queue = self._queue
+        if len(queue) >= self.queue_size:
+            if self.on_full == 'drop':
+                self.dropped += 1
+                return False
+            while len(queue) >= self.queue_size and not self._stop and self._error is None:
+                time.sleep(0.0005)
+        queue.append(item)
+        return True
+
+    def _open(self) -> None:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        plugin = StoragePlugin.MCAP if self.storage == 'mcap' else StoragePlugin.SQLITE3
+        writer = Writer(self.path, version=9, storage_plugin=plugin)
+        writer.open()
+        self._writer = writer
+
+    def _handle(self, item: tuple[str, str, int, bytes]) -> None:
+        name, kind, t_ns, data = item
+        conn = self._conns.get(name)
+        if conn is None:
+            conn = self._writer.add_connection(name, kind, typestore=tp.typestore())
+            self._conns[name] = conn
+        self._writer.write(conn, t_ns, data)
+        self.messages_written += 1
+        self._dirty = True
+
+    def _flush_storage(self) -> None:
+        """Make everything written so far durable against a process kill."""
+        self._last_flush = time.monotonic()
+        if not self._dirty or self._writer is None or self._writer.storage is None:
+            return
+        storage = self._writer.storage
+        if self.storage == 'mcap':
+            if storage.chunk.msgs:
+                storage.close_chunk()
+            storage.bio.flush()
+            if self.fsync:
+                os.fsync(storage.bio.fileno())
+        else:
+            storage.conn.commit()
+        self._dirty = False
+        self.flushes += 1
+
+    def _run(self, ready: threading.Event) -> None:
+        try:
+            self._open()
+        except BaseException as exc:  # noqa: BLE001 - reported by the constructor
+            self._error = exc
+            ready.set()
+            return
+        ready.set()
+        queue = self._queue
+        interval = self.flush_interval
+        try:
+            while True:
+                try:
+                    item = queue.popleft()
+                except IndexError:
+                    if self._stop:
+                        break
+                    if time.monotonic() - self._last_flush >= interval:
+                        self._flush_storage()
+                    time.sleep(0.002)
+                    continue
+                if item[0] is _FLUSH:
+                    self._flush_storage()
+                    item[1].set()
+                    continue
+                self._handle(item)
+                if time.monotonic() - self._last_flush >= interval:
+                    self._flush_storage()
+        except BaseException as exc:  # noqa: BLE001 - surfaced by write/flush/close
+            self._error = exc
+            self._stop = True
+            self._closed = True
+            for item in list(queue):
+                if item[0] is _FLUSH:
+                    item[1].set()
+        self._finalize()
+
+    def _finalize(self) -> None:
+        if self._finalized:
+            return
+        self._finalized = True
+        writer, self._writer = self._writer, None
+        if writer is None or writer.storage is None:
+            return
+        try:
+            writer.set_custom_data('uvms_sim_ros.namespace', self.namespace)
+            writer.set_custom_data('uvms_sim_ros.dropped_messages', str(self.dropped))
+            for key, value in self._custom.items():
+                writer.set_custom_data(key, value)
+            writer.close()
+        except BaseException as exc:  # noqa: BLE001 - surfaced by close()
+            if self._error is None:
+                self._error = exc
+            try:
+                writer.abort()
+            except Exception:  # noqa: BLE001 - already failing
+                pass
+
+
+def close_on_signals(recorder: BagRecorder,
+                     signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM),
+                     then: Callable[[int], None] | None = None) -> None:
+    """Install handlers that close ``recorder`` on ``signals``, then run the previous handler.
+
+    Use it in processes that have no other shutdown path (scripts, the offline runner). The
+    node instead closes its recorder in its ``finally:`` block after ``rclpy.spin`` returns.
+    After closing, a previous Python handler is called; the defaults become
+    ``KeyboardInterrupt`` (SIGINT) and ``SystemExit(128 + signum)`` (others), unless ``then``
+    is given, which is called with the signal number instead.
+    """
+    for signum in signals:
+        previous = signal.getsignal(signum)
+
+        def handler(num: int, frame: Any, previous: Any = previous) -> None:
+            recorder.close()
+            if then is not None:
+                then(num)
+            elif callable(previous) and previous not in (signal.default_int_handler,):
+                previous(num, frame)
+            elif num == signal.SIGINT:
+                raise KeyboardInterrupt
+            else:
+                raise SystemExit(128 + num)
+
+        signal.signal(signum, handler)
