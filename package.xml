@@ -1,0 +1,42 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>uvms_sim_ros</name>
+  <version>0.1.0</version>
+  <description>
+    Simulator of an underwater vehicle-manipulator system (Shah, Karkoub, Kerimoglu and Wang,
+    Robotica 2021): vehicle-arm coupling, flexible hysteretic joints, friction,
+    vortex-induced vibration and currents, exposed as a ROS 2 node.
+  </description>
+  <maintainer email="maintainers@example.com">uvms_sim_ros contributors</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!--
+    Not rosdep keys, installed with pip (see README.md, "Dependencies"):
+      rosbags  (bag I/O without rosbag2)
+      numba    (jitted model kernels)
+    pip install numba rosbags
+  -->
+
+  <test_depend>ament_copyright</test_depend>
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>ament_xmllint</test_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
