@@ -12,12 +12,11 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-import yaml
-
 from uvms_sim_ros.bag import BagRecorder, open_bag, RunInfo, to_ns
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.reader import quaternion_to_euler
 from uvms_sim_ros.errors import BagError
+import yaml
 
 STORAGES = ('mcap', 'sqlite3')
 DT = 1e-3
@@ -29,7 +28,7 @@ def _stamp(msg, t_ns):
 
 
 def _quat(k):
-    """A unit quaternion (x, y, z, w) that changes with k."""
+    """Return a unit quaternion (x, y, z, w) that changes with k."""
     a = 0.01 * k
     q = np.array([np.sin(a) * 0.3, np.sin(a) * 0.2, np.sin(a) * 0.9, np.cos(a)])
     return q / np.linalg.norm(q)
@@ -178,7 +177,7 @@ def test_clock_cdr_matches_rclpy(tmp_path):
 
 
 def test_custom_type_definition_in_bag(tmp_path):
-    """AppliedInput is registered in the bag from its .msg text (readable without our code)."""
+    """The AppliedInput type is registered in the bag from its .msg text (readable by others)."""
     record_synthetic(tmp_path / 'bag', 'mcap')
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores
@@ -274,7 +273,7 @@ def test_write_type_checks(tmp_path):
 
 
 def test_run_info_validation():
-    """RunInfo rejects bad values by name, and its YAML round-trips floats exactly."""
+    """The RunInfo class rejects bad values by name, and its YAML round-trips floats exactly."""
     with pytest.raises(ValueError, match='dt'):
         RunInfo(params={}, initial_state=[0.0], dt=0.0)
     with pytest.raises(ValueError, match='steps_per_control'):

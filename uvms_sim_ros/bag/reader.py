@@ -78,7 +78,7 @@ class Series:
                            f'{sorted(self.fields)}') from None
 
     def __len__(self) -> int:
-        """Number of messages."""
+        """Return the number of messages."""
         return int(self.t_ns.size)
 
 
@@ -205,11 +205,11 @@ class BagData:
     custom_data: dict[str, str]
 
     def has(self, name: str) -> bool:
-        """True when the topic ``name`` (relative or ``/clock``) has messages."""
+        """Tell whether the topic ``name`` (relative or ``/clock``) has messages."""
         return name in self.series and len(self.series[name]) > 0
 
     def get(self, name: str) -> Series:
-        """The :class:`Series` of topic ``name``; BagError when the bag has no such messages."""
+        """Return the :class:`Series` of topic ``name``; BagError when it has no messages."""
         if not self.has(name):
             present = sorted(s.topic for s in self.series.values() if len(s)) + sorted(
                 self.other_topics)
@@ -224,7 +224,7 @@ class BagData:
             self.get(name)
 
     def require_run_info(self) -> RunInfo:
-        """The run_info record; BagError when the bag has none."""
+        """Return the run_info record; BagError when the bag has none."""
         if self.run_info is None:
             self.get(tp.RUN_INFO.name)
             raise BagError(f'{self.path}: the bag has no run_info record', path=self.path)
@@ -260,7 +260,7 @@ def _infer_namespace(topic_names: list[str], custom: Mapping[str, str]) -> str:
 
 
 def _footer_ok(path: Path) -> bool:
-    """True when an MCAP file ends with the MCAP magic (i.e. it was finalized)."""
+    """Tell whether an MCAP file ends with the MCAP magic (i.e. it was finalized)."""
     with path.open('rb') as f:
         f.seek(0, os.SEEK_END)
         if f.tell() < 8:
@@ -344,9 +344,11 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                                        f'{tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
                     types[topic] = msgtype
                 store = tp.typestore()
+                counts: Counter[str] = Counter()
                 for conn, t_ns, raw in _messages(reader):
                     rel = tp.relative_name(conn.topic, ns)
                     if rel is None:
+                        counts[conn.topic] += 1
                         continue
                     try:
                         msg = store.deserialize_cdr(raw, conn.msgtype)
@@ -357,6 +359,12 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                                        f'{type(exc).__name__}: {exc}', path=path) from exc
                     rows.setdefault(rel, []).append(row)
                     stamps.setdefault(rel, []).append(t_ns)
+                    counts[conn.topic] += 1
+                for conn in reader.connections:
+                    if conn.msgcount and counts[conn.topic] != conn.msgcount:
+                        raise BagError(f'{path}: truncated or corrupt bag: {conn.topic!r} has '
+                                       f'{counts[conn.topic]} readable messages, its index '
+                                       f'says {conn.msgcount}', path=path)
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak

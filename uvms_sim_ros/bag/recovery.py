@@ -28,7 +28,7 @@ _RECORD = struct.Struct('<BQ')
 
 
 def storage_file(bag: Path) -> Path:
-    """The single ``.mcap`` or ``.db3`` storage file of an unfinalized bag directory."""
+    """Return the single ``.mcap`` or ``.db3`` storage file of a bag directory."""
     files = sorted(p for p in bag.iterdir() if p.suffix in ('.mcap', '.db3'))
     if not files:
         raise BagError(f'{bag}: not a bag: no .mcap or .db3 storage file in it',

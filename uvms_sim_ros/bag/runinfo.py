@@ -9,8 +9,8 @@ of the recording) and mirrored in the bag's ``metadata.yaml`` ``custom_data`` un
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Any, Mapping
 
 import yaml

@@ -14,8 +14,8 @@ Relative names (``cmd/wrench``) live under the node namespace, which is a parame
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
+import functools
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -40,7 +40,7 @@ _CLOCK = struct.Struct('<iI')
 
 
 def to_ns(seconds: float) -> int:
-    """Simulation time ``seconds`` (s) as integer nanoseconds (rounded to nearest)."""
+    """Convert simulation time ``seconds`` (s) to integer nanoseconds (rounded to nearest)."""
     return int(round(float(seconds) * 1e9))
 
 
@@ -146,7 +146,7 @@ class BagRecorder:
     # ------------------------------------------------------------------ caller side
     @property
     def closed(self) -> bool:
-        """True once :meth:`close` was called."""
+        """Tell whether :meth:`close` was called."""
         return self._closed
 
     def write(self, topic: str, msg: Any, t_ns: int, msgtype: str | None = None) -> bool:

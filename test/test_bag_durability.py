@@ -1,0 +1,107 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""A recording process stopped by SIGINT/SIGTERM finalizes its bag; SIGKILL loses <= 1 s.
+
+The child process records ``/clock`` messages stamped with the wall clock every 2 ms, so the
+last readable stamp tells how far back the last durable flush was when the child was killed.
+"""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.reader import NonSeekingReader
+from mcap_ros2.decoder import DecoderFactory
+import numpy as np
+import pytest
+
+from uvms_sim_ros.bag import open_bag
+from uvms_sim_ros.errors import BagError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CHILD = r"""
+import sys, time
+from uvms_sim_ros.bag import BagRecorder, close_on_signals
+rec = BagRecorder(sys.argv[1], sys.argv[2], namespace='/uvms')
+close_on_signals(rec)
+print('ready', flush=True)
+n = 0
+try:
+    while True:
+        rec.write_clock(time.time_ns())
+        n += 1
+        if n == 300:
+            print('running', flush=True)
+        time.sleep(0.002)
+except (KeyboardInterrupt, SystemExit) as exc:
+    print('stopped', type(exc).__name__, rec.messages_written, n, flush=True)
+"""
+
+
+def _start(bag, storage):
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    proc = subprocess.Popen([sys.executable, '-c', CHILD, str(bag), storage], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for expected in ('ready', 'running'):
+        line = proc.stdout.readline().strip()
+        if line != expected:
+            proc.kill()
+            raise AssertionError(f'child said {line!r}, expected {expected!r}; stderr: '
+                                 f'{proc.stderr.read()}')
+    return proc
+
+
+@pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
+@pytest.mark.parametrize('signum', (signal.SIGINT, signal.SIGTERM))
+def test_signal_finalizes_bag(tmp_path, storage, signum):
+    """SIGINT or SIGTERM: metadata.yaml written, every message recorded is readable."""
+    bag = tmp_path / 'bag'
+    proc = _start(bag, storage)
+    time.sleep(0.3)
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=30)
+    assert 'stopped' in out, err
+    written = int(out.split()[2])
+    assert (bag / 'metadata.yaml').exists()
+    data = open_bag(bag, recover=False)
+    assert not data.recovered
+    assert len(data.clock) == written >= 300
+
+
+@pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
+def test_hard_kill_readable_up_to_last_flush(tmp_path, storage):
+    """SIGKILL: no metadata.yaml; the bag reads back to within 1 s before the kill."""
+    bag = tmp_path / 'bag'
+    proc = _start(bag, storage)
+    time.sleep(1.3)                       # at least two flushes (flush_interval = 0.5 s)
+    killed_at = time.time_ns()
+    proc.kill()
+    proc.communicate(timeout=30)
+    assert not (bag / 'metadata.yaml').exists()
+    with pytest.raises(BagError, match='not finalized'):
+        open_bag(bag, recover=False)
+    data = open_bag(bag)
+    assert data.recovered
+    stamps = data.clock['clock']
+    assert len(stamps) >= 300
+    assert np.all(np.diff(stamps) > 0)
+    assert np.max(np.diff(stamps)) < 0.25          # a contiguous prefix, nothing missing
+    lost = killed_at * 1e-9 - stamps[-1]
+    assert 0.0 < lost <= 1.0, f'last durable message {lost:.3f} s before the kill'
+    if storage == 'mcap':                          # an independent reader agrees
+        mcap_file = next(bag.glob('*.mcap'))
+        count = 0
+        with mcap_file.open('rb') as f:
+            reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
+            try:
+                messages = reader.iter_decoded_messages(log_time_order=False)
+                for _schema, channel, _msg, _decoded in messages:
+                    assert channel.topic == '/clock'
+                    count += 1
+            except Exception:  # noqa: BLE001 - the unfinished tail ends the stream
+                pass
+        assert count == len(stamps)
