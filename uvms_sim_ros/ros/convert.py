@@ -1,0 +1,211 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Model outputs to ROS messages, and ROS command messages to model inputs.
+
+Outputs (MODEL.md §1, REP-103/105): the world frame is ENU and the body frame FLU with the
+identity mapping, so the model's numbers go into the messages unchanged:
+
+* ``odom`` (nav_msgs/Odometry): pose of ``base_link`` in ``world`` (position m, quaternion
+  world<-body), twist (u, v, w, p, q, r) in ``base_link``; covariances 0 (ground truth);
+* ``joint_states`` (sensor_msgs/JointState): ``joint1``, ``joint2``: link angles alpha (rad),
+  rates (rad/s) and the transmitted joint torque tau_n (N m) as effort; ``motor1``,
+  ``motor2``: motor angle beta/N and rate beta_dot/N seen from the link side of the gear,
+  effort N tau_beta (the applied motor torque reflected to the link side), so that each
+  (position, velocity, effort) triple is power-conjugate;
+* ``end_effector/pose`` (geometry_msgs/PoseStamped): end-effector pose in ``world``;
+* ``/clock`` (rosgraph_msgs/Clock).
+
+The messages are built once and refilled in place every control period (:class:`OutputMessages`).
+Commands are checked by :func:`check_wrench`, :func:`check_motor_torque` and
+:func:`check_current`, which write the accepted values into a caller buffer or return a
+:class:`Rejection` naming the problem.
+"""
+
+from __future__ import annotations
+
+from array import array
+import math
+from typing import Any, NamedTuple
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+__all__ = ['JOINT_NAMES', 'OutputMessages', 'REJECT_KINDS', 'Rejection', 'check_current',
+           'check_motor_torque', 'check_wrench']
+
+JOINT_NAMES = ('joint1', 'joint2', 'motor1', 'motor2')
+
+#: rejection categories counted in ~/status
+REJECT_KINDS = ('nonfinite', 'length', 'magnitude', 'frame')
+
+
+class Rejection(NamedTuple):
+    """Why a command message was refused: ``kind`` in :data:`REJECT_KINDS` and a sentence."""
+
+    kind: str
+    text: str
+
+
+class OutputMessages:
+    """The output messages, pre-built once and refilled in place by :meth:`fill`.
+
+    Args:
+        world_frame: frame id of the world (ENU).
+        base_frame_id: frame id of the vehicle body (FLU), prefix included.
+        gear_ratio: N, for the link-side motor values.
+
+    """
+
+    def __init__(self, world_frame: str, base_frame_id: str, gear_ratio: float) -> None:
+        """Build the messages with their constant fields."""
+        self.gear_ratio = float(gear_ratio)
+        js = JointState()
+        js.name = list(JOINT_NAMES)
+        js.position = array('d', [0.0] * 4)
+        js.velocity = array('d', [0.0] * 4)
+        js.effort = array('d', [0.0] * 4)
+        self.joint_states = js
+        odom = Odometry()
+        odom.header.frame_id = world_frame
+        odom.child_frame_id = base_frame_id
+        self.odom = odom
+        ee = PoseStamped()
+        ee.header.frame_id = world_frame
+        self.ee_pose = ee
+        self.clock = Clock()
+        # cached sub-objects: one attribute lookup per field per tick
+        self._stamps = (js.header.stamp, odom.header.stamp, ee.header.stamp, self.clock.clock)
+        self._js = (js.position, js.velocity, js.effort)
+        self._odom_p = odom.pose.pose.position
+        self._odom_q = odom.pose.pose.orientation
+        self._odom_v = odom.twist.twist.linear
+        self._odom_w = odom.twist.twist.angular
+        self._ee_p = ee.pose.position
+        self._ee_q = ee.pose.orientation
+
+    def stamp(self, sec: int, nanosec: int) -> None:
+        """Set the simulation time stamp of every message (and the clock)."""
+        for st in self._stamps:
+            st.sec = sec
+            st.nanosec = nanosec
+
+    def fill(self, out: Any, tau_beta: Any) -> None:
+        """Copy model outputs ``out`` (:class:`uvms_sim_ros.model.Outputs`) into the messages.
+
+        ``tau_beta`` are the two applied motor torques (N m, motor side).
+        """
+        n = self.gear_ratio
+        pos, vel, eff = self._js
+        alpha = out.alpha.tolist()
+        alpha_dot = out.alpha_dot.tolist()
+        beta = out.beta.tolist()
+        beta_dot = out.beta_dot.tolist()
+        tau = out.tau_joint.tolist()
+        pos[0] = alpha[0]
+        pos[1] = alpha[1]
+        pos[2] = beta[0] / n
+        pos[3] = beta[1] / n
+        vel[0] = alpha_dot[0]
+        vel[1] = alpha_dot[1]
+        vel[2] = beta_dot[0] / n
+        vel[3] = beta_dot[1] / n
+        eff[0] = tau[0]
+        eff[1] = tau[1]
+        eff[2] = float(tau_beta[0]) * n
+        eff[3] = float(tau_beta[1]) * n
+        _set_point(self._odom_p, out.position.tolist())
+        _set_quat(self._odom_q, out.quaternion.tolist())
+        tw = out.twist.tolist()
+        v = self._odom_v
+        v.x, v.y, v.z = tw[0], tw[1], tw[2]
+        w = self._odom_w
+        w.x, w.y, w.z = tw[3], tw[4], tw[5]
+        _set_point(self._ee_p, out.ee_position.tolist())
+        _set_quat(self._ee_q, out.ee_quaternion.tolist())
+
+
+def _set_point(p: Any, xyz: list[float]) -> None:
+    p.x, p.y, p.z = xyz[0], xyz[1], xyz[2]
+
+
+def _set_quat(q: Any, xyzw: list[float]) -> None:
+    q.x, q.y, q.z, q.w = xyzw[0], xyzw[1], xyzw[2], xyzw[3]
+
+
+def _finite(values: tuple[float, ...] | list[float]) -> bool:
+    isfinite = math.isfinite
+    return all(isfinite(v) for v in values)
+
+
+def _frame(frame_id: str, expected: str, topic: str) -> Rejection | None:
+    if frame_id and frame_id != expected:
+        return Rejection('frame', f"{topic}: frame_id '{frame_id}' is not '{expected}' "
+                                  '(empty means that frame)')
+    return None
+
+
+def check_wrench(msg: Any, frame_id: str, max_force: float, max_torque: float,
+                 out: Any, topic: str = 'cmd/wrench') -> Rejection | None:
+    """Check a geometry_msgs/WrenchStamped; on success write (f_u..tau_r) into ``out[0:6]``.
+
+    Accepted: frame id ``frame_id`` or empty, finite values, |force| <= ``max_force`` N and
+    |torque| <= ``max_torque`` N m per component.
+    """
+    bad = _frame(msg.header.frame_id, frame_id, topic)
+    if bad is not None:
+        return bad
+    f = msg.wrench.force
+    t = msg.wrench.torque
+    vals = (f.x, f.y, f.z, t.x, t.y, t.z)
+    if not _finite(vals):
+        return Rejection('nonfinite', f'{topic}: non-finite value in {vals} (NaN or inf)')
+    for v in vals[:3]:
+        if abs(v) > max_force:
+            return Rejection('magnitude', f'{topic}: force component {v:g} N exceeds '
+                                          f'node.max_force = {max_force:g} N')
+    for v in vals[3:]:
+        if abs(v) > max_torque:
+            return Rejection('magnitude', f'{topic}: torque component {v:g} N m exceeds '
+                                          f'node.max_torque = {max_torque:g} N m')
+    for i in range(6):
+        out[i] = vals[i]
+    return None
+
+
+def check_motor_torque(msg: Any, max_motor_torque: float, out: Any,
+                       topic: str = 'cmd/motor_torque') -> Rejection | None:
+    """Check a std_msgs/Float64MultiArray [tau_beta1, tau_beta2]; write it into ``out[0:2]``."""
+    data = msg.data
+    if len(data) != 2:
+        return Rejection('length', f'{topic}: expected 2 values [tau_beta1, tau_beta2] (N m), '
+                                   f'got {len(data)}')
+    a, b = float(data[0]), float(data[1])
+    if not _finite((a, b)):
+        return Rejection('nonfinite', f'{topic}: non-finite value in [{a}, {b}] (NaN or inf)')
+    for v in (a, b):
+        if abs(v) > max_motor_torque:
+            return Rejection('magnitude', f'{topic}: motor torque {v:g} N m exceeds '
+                                          f'node.max_motor_torque = {max_motor_torque:g} N m')
+    out[0] = a
+    out[1] = b
+    return None
+
+
+def check_current(msg: Any, frame_id: str, max_current: float, out: Any,
+                  topic: str = 'cmd/current') -> Rejection | None:
+    """Check a geometry_msgs/Vector3Stamped current (m/s, world ENU); write it into ``out``."""
+    bad = _frame(msg.header.frame_id, frame_id, topic)
+    if bad is not None:
+        return bad
+    v = msg.vector
+    vals = (v.x, v.y, v.z)
+    if not _finite(vals):
+        return Rejection('nonfinite', f'{topic}: non-finite value in {vals} (NaN or inf)')
+    for c in vals:
+        if abs(c) > max_current:
+            return Rejection('magnitude', f'{topic}: current component {c:g} m/s exceeds '
+                                          f'node.max_current = {max_current:g} m/s')
+    out[0], out[1], out[2] = vals
+    return None

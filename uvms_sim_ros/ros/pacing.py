@@ -1,0 +1,153 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Wall-clock pacing of the control loop, and tick-lateness statistics.
+
+:class:`Pacer` waits for ABSOLUTE deadlines ``t_anchor + k * period / rtf`` (never
+``sleep(period)``), so the time spent computing a tick does not accumulate as lag: a tick that
+starts late is followed by shorter waits until the schedule is met again. Only when the loop
+falls behind by more than ``max_lag`` (e.g. the process was suspended) is the schedule
+re-anchored instead of bursting to catch up; such events are counted as ``overruns``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import time
+
+import numpy as np
+
+__all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer']
+
+#: a tick that starts more than this after its deadline is counted as late (s)
+LATE_THRESHOLD = 1.0e-3
+
+
+class Pacer:
+    """Absolute-deadline pacing at ``rtf`` times real time.
+
+    Args:
+        period: control period in simulation time (s).
+        rtf: real-time factor (simulation s per wall s); 0 means no waiting at all.
+        max_lag: re-anchor the schedule when a tick is later than this (wall s).
+        clock, sleep: injectable for tests (default ``time.monotonic``, ``time.sleep``).
+
+    """
+
+    def __init__(self, period: float, rtf: float, max_lag: float = 0.5,
+                 clock: Callable[[], float] = time.monotonic,
+                 sleep: Callable[[float], None] = time.sleep) -> None:
+        """Create a pacer anchored at the current time."""
+        self.period = float(period)
+        self.rtf = float(rtf)
+        self.max_lag = float(max_lag)
+        self._clock = clock
+        self._sleep = sleep
+        #: number of times the schedule was re-anchored because the loop fell too far behind
+        self.overruns = 0
+        self._anchor = clock()
+        self._k = 0
+
+    def reanchor(self) -> None:
+        """Start a new schedule now (after a pause, a single step or an RTF change)."""
+        self._anchor = self._clock()
+        self._k = 0
+
+    def set_rtf(self, rtf: float) -> None:
+        """Change the real-time factor; the schedule restarts now."""
+        self.rtf = float(rtf)
+        self.reanchor()
+
+    def next_deadline(self) -> float:
+        """Wall time (``clock``) of the next tick's deadline; ``-inf`` when rtf is 0."""
+        if self.rtf <= 0.0:
+            return -np.inf
+        return self._anchor + (self._k + 1) * self.period / self.rtf
+
+    def wait(self, should_stop: Callable[[], bool] | None = None) -> float | None:
+        """Wait for the next deadline; return how late (s) the tick starts, None if rtf is 0.
+
+        Long waits are cut into 50 ms slices so that ``should_stop()`` (if given) is polled;
+        when it returns True the wait ends early and None is returned.
+        """
+        if self.rtf <= 0.0:
+            return None
+        self._k += 1
+        deadline = self._anchor + self._k * self.period / self.rtf
+        clock = self._clock
+        now = clock()
+        remaining = deadline - now
+        while remaining > 0.0:
+            if remaining > 0.05:
+                if should_stop is not None and should_stop():
+                    self._k -= 1
+                    return None
+                self._sleep(0.05)
+            else:
+                self._sleep(remaining)
+            now = clock()
+            remaining = deadline - now
+        late = now - deadline
+        if late > self.max_lag:
+            self.overruns += 1
+            self._anchor = now
+            self._k = 0
+        return late
+
+
+class LatenessStats:
+    """Histogram of tick lateness (10 microsecond bins up to 100 ms), total and per window.
+
+    ``add`` is O(1) and allocation-free; percentiles are read from the histograms.
+    """
+
+    BIN = 1.0e-5
+    NBINS = 10_000
+
+    def __init__(self) -> None:
+        """Empty statistics."""
+        self._total = np.zeros(self.NBINS + 1, dtype=np.int64)
+        self._window = np.zeros(self.NBINS + 1, dtype=np.int64)
+        self.count = 0
+        self.late = 0
+        self.max = 0.0
+        self.window_count = 0
+        self.window_max = 0.0
+
+    def add(self, lateness: float) -> None:
+        """Record one tick that started ``lateness`` s after its deadline."""
+        i = int(lateness / self.BIN)
+        if i > self.NBINS:
+            i = self.NBINS
+        elif i < 0:
+            i = 0
+        self._total[i] += 1
+        self._window[i] += 1
+        self.count += 1
+        self.window_count += 1
+        if lateness > LATE_THRESHOLD:
+            self.late += 1
+        if lateness > self.max:
+            self.max = lateness
+        if lateness > self.window_max:
+            self.window_max = lateness
+
+    @classmethod
+    def _percentile(cls, hist: np.ndarray, count: int, q: float) -> float:
+        if count == 0:
+            return float('nan')
+        idx = int(np.searchsorted(np.cumsum(hist), q / 100.0 * count, side='left'))
+        return (idx + 0.5) * cls.BIN  # bin centre
+
+    def percentile(self, q: float) -> float:
+        """Return the q-th percentile of all recorded lateness (s, to 10 us); nan if empty."""
+        return self._percentile(self._total, self.count, q)
+
+    def window_percentile(self, q: float) -> float:
+        """Return the q-th percentile since the last :meth:`new_window` (s); nan if empty."""
+        return self._percentile(self._window, self.window_count, q)
+
+    def new_window(self) -> None:
+        """Start a new window (after a status report)."""
+        self._window[:] = 0
+        self.window_count = 0
+        self.window_max = 0.0
