@@ -1,0 +1,28 @@
+# Fig. 12 (MODEL.md §8): every vehicle input at once plus the arm drive, k_m = 0 vs 0.1 [R].
+name: fig12
+figure: "12"
+title: "Fig. 12: f = (1, 1, 1) N, tau = (1, 1, 1) N m, tau_beta = 0.01 sin 0.5t; k_m = 0 vs 0.1"
+claim: >
+  For the complete UVMS operation (all vehicle motions and the manipulator driven) the
+  responses with (k_m = 0.1) and without coupling differ, mainly in x_e and z_e.
+preset: paper
+overrides:
+  coupling: km
+inputs:
+  f_u: 1.0
+  f_v: 1.0
+  f_w: 1.0
+  tau_p: 1.0
+  tau_q: 1.0
+  tau_r: 1.0
+  tau_beta1: {type: sine, amplitude: 0.01, omega: 0.5}
+  tau_beta2: {type: sine, amplitude: 0.01, omega: 0.5}
+duration: 60.0
+output_rate: 20.0
+variants:
+  - {name: k_m=0, label: "no coupling", overrides: {k_m: 0.0}}
+  - {name: k_m=0.1, label: "k_m = 0.1", overrides: {k_m: 0.1}}
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_e, z_e], others: [y_e]}

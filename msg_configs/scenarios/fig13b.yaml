@@ -1,0 +1,27 @@
+# Fig. 13b (MODEL.md §8): heave force with and without hydrodynamics (hydrostatics kept).
+name: fig13b
+figure: 13b
+title: "Fig. 13b: heave force f_w = 1 N, hydrodynamic forces on vs off"
+claim: >
+  Without hydrodynamic forces the end effector moves only along k; with them vortex-induced
+  vibrations appear along j and are transmitted to the end effector, and heave is
+  drag-limited.
+preset: paper
+overrides:
+  coupling: none
+inputs:
+  f_w: 1.0
+duration: 60.0
+output_rate: 20.0
+variants:
+  - {name: hydro_on, label: "in water (hydrodynamics on)", overrides: {hydrodynamics: true}}
+  - {name: hydro_off, label: "hydrodynamics off", overrides: {hydrodynamics: false}}
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: stays, variants: [hydro_off], quantities: [y_e, x_e], tol: 1.0e-12}
+  - {name: stat_order, stat: change, quantities: [z_e], order: [hydro_on, hydro_off],
+     min_ratio: 5.0}
+  - {name: changes, variants: [hydro_on], quantities: [y_e], min_change: 1.0e-4}
+  - {name: viv_oscillation, variants: [hydro_on], quantity: y_e}
+  - {name: terminal_speed, variant: hydro_on, axis: w, force: 1.0, rtol: 0.01}

@@ -1,0 +1,28 @@
+# Fig. 7a (MODEL.md §8): decoupled UVMS (coupling none) in a surge current U; no VIV (axial
+# flow). Arm joints [R]: hysteretic, K = 0.6, c_j = 0.2, friction on (inert in mode none).
+name: fig7a
+figure: 7a
+title: "Fig. 7a: sea current along i (U = 0, 0.03, 0.05 m/s), coupling neglected"
+claim: >
+  Without current the vehicle and the manipulator remain stationary. A current along the
+  i-axis moves the vehicle, and with it the end effector, only along the i-axis.
+preset: paper
+overrides:
+  coupling: none
+  viv_hull: false     # "the effect of the vortex-induced forces is minimal and ignored"
+duration: 60.0
+output_rate: 20.0
+variants:
+  - {name: U=0, label: "U = 0"}
+  - {name: U=0.03, label: "U = 0.03 m/s", inputs: {current_x: 0.03}}
+  - {name: U=0.05, label: "U = 0.05 m/s", inputs: {current_x: 0.05}}
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: stays, variants: [U=0], quantities: [x, y, z, phi, theta, psi, u, v, w, p, q, r,
+                                                x_e, y_e, z_e], tol: 0.0}
+  - {name: stays, variants: [U=0.03, U=0.05], quantities: [y, z, phi, theta, psi], tol: 1.0e-4}
+  - {name: monotonic, variants: [U=0.03, U=0.05], quantity: x}
+  - {name: follows, variants: [U=0.03, U=0.05], quantity: x_e, leader: x, rtol: 1.0e-3}
+  - {name: approaches, variants: [U=0.03, U=0.05], quantity: u, channel: current_x,
+     min_fraction: 0.5}

@@ -1,0 +1,34 @@
+# Fig. 7b (MODEL.md §8): decoupled UVMS in a sway current V; vortex-induced lift along k.
+# St = 2.0 as in Table I (paper reproduction). With St = 2 the VIV displacement amplitude is
+# inertia-limited and nearly independent of V (MODEL.md §5.6): the paper's "vibrations
+# increase with V" holds for the VIV velocity (and force), which is what is checked. The hidden
+# St = 0.2 (physical Strouhal number) variants show the displacement amplitude growing with V.
+name: fig7b
+figure: 7b
+title: "Fig. 7b: sea current along j (V = 0, 0.03, 0.05 m/s), VIV along k, coupling neglected"
+claim: >
+  A current along the j-axis moves the vehicle along j (drag) and makes it oscillate along k
+  (vortex-induced vibration); the vibrations increase with V and are transmitted to the end
+  effector along k.
+preset: paper
+overrides:
+  coupling: none
+duration: 60.0
+output_rate: 20.0
+variants:
+  - {name: V=0, label: "V = 0"}
+  - {name: V=0.03, label: "V = 0.03 m/s", inputs: {current_y: 0.03}}
+  - {name: V=0.05, label: "V = 0.05 m/s", inputs: {current_y: 0.05}}
+  - {name: V=0.03_St=0.2, label: "V = 0.03 m/s, St = 0.2", plot: false,
+     overrides: {St: 0.2}, inputs: {current_y: 0.03}}
+  - {name: V=0.05_St=0.2, label: "V = 0.05 m/s, St = 0.2", plot: false,
+     overrides: {St: 0.2}, inputs: {current_y: 0.05}}
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: stat_order, stat: final, quantities: [y], order: [V=0, V=0.03, V=0.05]}
+  - {name: monotonic, variants: [V=0.03, V=0.05], quantity: y}
+  - {name: viv_oscillation, variants: [V=0.03, V=0.05], quantity: z}
+  - {name: stat_order, stat: ptp, quantities: [w], order: [V=0, V=0.03, V=0.05]}
+  - {name: follows, variants: [V=0.03, V=0.05], quantity: z_e, leader: z, rtol: 0.05}
+  - {name: stat_order, stat: ptp, quantities: [z], order: [V=0.03_St=0.2, V=0.05_St=0.2]}

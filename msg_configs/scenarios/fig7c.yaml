@@ -1,0 +1,30 @@
+# Fig. 7c (MODEL.md §8): decoupled UVMS in a heave current W; vortex-induced lift along j.
+# St = 2.0 (Table I); see fig7b.yaml for the amplitude remark.
+name: fig7c
+figure: 7c
+title: "Fig. 7c: sea current along k (W = 0, 0.03, 0.05 m/s), VIV along j, coupling neglected"
+claim: >
+  A current along the k-axis moves the vehicle along k and makes it oscillate along j
+  (vortex-induced vibration); the vibrations are transmitted to the end effector along j.
+preset: paper
+overrides:
+  coupling: none
+duration: 60.0
+output_rate: 20.0
+variants:
+  - {name: W=0, label: "W = 0"}
+  - {name: W=0.03, label: "W = 0.03 m/s", inputs: {current_z: 0.03}}
+  - {name: W=0.05, label: "W = 0.05 m/s", inputs: {current_z: 0.05}}
+  - {name: W=0.03_St=0.2, label: "W = 0.03 m/s, St = 0.2", plot: false,
+     overrides: {St: 0.2}, inputs: {current_z: 0.03}}
+  - {name: W=0.05_St=0.2, label: "W = 0.05 m/s, St = 0.2", plot: false,
+     overrides: {St: 0.2}, inputs: {current_z: 0.05}}
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: stat_order, stat: final, quantities: [z], order: [W=0, W=0.03, W=0.05]}
+  - {name: monotonic, variants: [W=0.03, W=0.05], quantity: z}
+  - {name: viv_oscillation, variants: [W=0.03, W=0.05], quantity: y}
+  - {name: stat_order, stat: ptp, quantities: [v], order: [W=0, W=0.03, W=0.05]}
+  - {name: follows, variants: [W=0.03, W=0.05], quantity: y_e, leader: y, rtol: 0.05}
+  - {name: stat_order, stat: ptp, quantities: [y], order: [W=0.03_St=0.2, W=0.05_St=0.2]}

@@ -1,0 +1,21 @@
+# Fig. 8d (MODEL.md §8): decoupled UVMS, roll torque tau_p = 1 N m.
+name: fig8d
+figure: 8d
+title: "Fig. 8d: roll torque tau_p = 1 N m, coupling neglected"
+claim: >
+  A roll torque tau_p = 1 N m rotates the vehicle about i (phi oscillates about the static
+  angle asin(tau/(W z_b)) and settles slowly); the end effector moves along j and k, x_e is
+  nearly constant.
+preset: paper
+overrides:
+  coupling: none
+duration: 60.0
+output_rate: 20.0
+inputs:
+  tau_p: 1.0
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: static_angle, variant: base, quantity: phi, torque: 1.0, rtol: 0.05}
+  - {name: changes, variants: [base], quantities: [y_e, z_e], min_change: 1.0e-3}
+  - {name: stays, variants: [base], quantities: [x_e], relative: [y_e], tol: 0.05}

@@ -1,0 +1,23 @@
+# Fig. 8f (MODEL.md §8): decoupled UVMS, yaw torque tau_r = 1 N m.
+# The paper says the end effector moves "along i only"; correct forward kinematics cannot
+# give that (for small psi, dy_e = s_u psi is first order). Checked instead: x_e and y_e trace
+# a circle of radius s_u about the vehicle centre while psi grows without bound.
+name: fig8f
+figure: 8f
+title: "Fig. 8f: yaw torque tau_r = 1 N m, coupling neglected"
+claim: >
+  A yaw torque tau_r = 1 N m rotates the vehicle about k without bound (no restoring moment);
+  the end effector (x_e, y_e) traces a circle of radius s_u = 0.25 m (the paper's "along i
+  only" is kinematically impossible and is not tested).
+preset: paper
+overrides:
+  coupling: none
+duration: 60.0
+output_rate: 20.0
+inputs:
+  tau_r: 1.0
+plot:
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+check:
+  - {name: circle, variant: base, rtol: 0.01, min_turns: 1.0}
+  - {name: monotonic, variants: [base], quantity: r}

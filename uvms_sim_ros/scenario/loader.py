@@ -1,0 +1,73 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Find and load scenario YAML files (``msg_configs/scenarios/*.yaml``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Union
+
+from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model import INPUT_NAMES, load_params
+from uvms_sim_ros.model.yaml_io import load_yaml, loads_yaml
+from uvms_sim_ros.paths import config_dir
+from uvms_sim_ros.scenario.checks import CHECKS
+from uvms_sim_ros.scenario.schema import Scenario, scenario_from_mapping
+
+
+def scenarios_dir() -> Path:
+    """Return the directory of the shipped scenario files."""
+    return Path(config_dir()) / 'scenarios'
+
+
+def available() -> list:
+    """Return the names (file stems) of the shipped scenarios, in figure order."""
+    return sorted((p.stem for p in scenarios_dir().glob('*.yaml')), key=_figure_key)
+
+
+def _figure_key(stem: str) -> tuple:
+    """Sort 'fig4a' < 'fig5a' < 'fig10' (numeric figure, then letter)."""
+    digits = ''.join(c for c in stem if c.isdigit())
+    return (int(digits) if digits else 10**6, stem)
+
+
+def _validate_overrides(preset: str, overrides: Mapping) -> None:
+    """Raise ConfigError if ``overrides`` are not valid model parameters for ``preset``."""
+    load_params(preset=None if preset == 'default' else preset, overrides=dict(overrides))
+
+
+def resolve(name_or_path: Union[str, Path]) -> Path:
+    """Return the scenario file for a shipped scenario name or a path to a YAML file."""
+    p = Path(name_or_path)
+    if p.suffix in ('.yaml', '.yml') or p.exists():
+        if not p.is_file():
+            raise ConfigError(f'{p}: scenario file not found')
+        return p
+    candidate = scenarios_dir() / f'{name_or_path}.yaml'
+    if candidate.is_file():
+        return candidate
+    raise ConfigError(f'scenario {str(name_or_path)!r} not found: not a file and not one of '
+                      f'the shipped scenarios {available()} in {scenarios_dir()}')
+
+
+def load_scenario(name_or_path: Union[str, Path]) -> Scenario:
+    """Load and validate a scenario by shipped name (e.g. ``fig4a``) or by file path."""
+    path = resolve(name_or_path)
+    raw = load_yaml(path)
+    return scenario_from_mapping(raw, source=str(path), default_name=path.stem,
+                                 channels=tuple(INPUT_NAMES),
+                                 validate_overrides=_validate_overrides, check_registry=CHECKS)
+
+
+def loads_scenario(text: str, source: str = '<string>', default_name: str = 'scenario') \
+        -> Scenario:
+    """Load and validate a scenario from YAML text (tests, ad-hoc runs)."""
+    raw = loads_yaml(text, source)
+    return scenario_from_mapping(raw, source=source, default_name=default_name,
+                                 channels=tuple(INPUT_NAMES),
+                                 validate_overrides=_validate_overrides, check_registry=CHECKS)
+
+
+def load_all() -> list:
+    """Load every shipped scenario, in figure order."""
+    return [load_scenario(n) for n in available()]

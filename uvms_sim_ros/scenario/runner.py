@@ -1,0 +1,145 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Offline runner: integrate one scenario variant with UVMSModel and sample its outputs.
+
+Timing [R]. The physics step is ``dt`` (scenario ``dt``, else the parameter ``dt``); the
+output period 1/output_rate must be a whole number ``n`` of physics steps. Inputs are held
+constant over each physics step (zero-order hold) at their value at the **start** of the
+step, u_k = u(k dt). Within one output period the runner evaluates all channels at the ``n``
+step start times at once (vectorised), groups consecutive steps with identical inputs and
+hands each group to ``UVMSModel.step_n`` -- one call per output period for constant and step
+inputs, one call per physics step only where an input really varies (sine, ramp, table).
+Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. floor(T rate).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from types import MappingProxyType
+from typing import Callable, Iterable, Optional
+
+import numpy as np
+
+from uvms_sim_ros.errors import ConfigError, DivergenceError
+from uvms_sim_ros.model import INPUT_NAMES, load_params, OUTPUT_COLUMNS, UVMSModel
+from uvms_sim_ros.model import layout
+from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
+from uvms_sim_ros.scenario.schema import Scenario, Variant
+
+#: scenario ``initial`` keys that are model parameters (the model builds the state from them)
+_INITIAL_PARAMS = {'position': 'position0', 'euler': 'euler0', 'alpha': 'alpha0',
+                   'viv_phase': 'viv_phase0'}
+#: scenario ``initial`` keys written directly into the state vector
+_INITIAL_STATE = {'twist': layout.NU, 'alpha_dot': layout.ALPHA_DOT, 'beta': layout.BETA,
+                  'beta_dot': layout.BETA_DOT, 'z_h': layout.ZH}
+
+Progress = Callable[[float], None]
+
+
+def variant_params(scenario: Scenario, variant: Variant):
+    """Return the validated UVMSParams of ``variant`` (preset, overrides, initial pose)."""
+    over = dict(variant.overrides)
+    for key, pname in _INITIAL_PARAMS.items():
+        if key in variant.initial:
+            vals = variant.initial[key]
+            over[pname] = vals[0] if pname == 'viv_phase0' else list(vals)
+    try:
+        return load_params(preset=scenario.preset, overrides=over)
+    except ConfigError as exc:
+        raise ConfigError(f'{scenario.source}: variant {variant.name!r}: {exc}') from exc
+
+
+def initial_state(model: UVMSModel, params, variant: Variant) -> np.ndarray:
+    """Return the model's initial state with the variant's direct state overrides applied.
+
+    Motor rates default to N times the link rates when only ``alpha_dot`` is given.
+    """
+    x = np.array(model.initial_state(), dtype=float)
+    init = variant.initial
+    for key, sl in _INITIAL_STATE.items():
+        if key in init:
+            x[sl] = init[key]
+    if 'alpha_dot' in init and 'beta_dot' not in init:
+        x[layout.BETA_DOT] = params.N * np.asarray(init['alpha_dot'])
+    return x
+
+
+def steps_per_sample(dt: float, output_rate: float, source: str = '') -> int:
+    """Return n = (1/output_rate)/dt, checking that it is a whole number of steps."""
+    n = round(1.0 / (output_rate * dt))
+    if n < 1 or abs(n * dt * output_rate - 1.0) > 1e-9:
+        where = f'{source}: ' if source else ''
+        raise ConfigError(f'{where}output period 1/output_rate = {1.0 / output_rate:g} s is not '
+                          f'a whole multiple of the physics step dt = {dt:g} s')
+    return int(n)
+
+
+def _groups(u_block: np.ndarray) -> Iterable[tuple]:
+    """Yield (start, count) runs of identical consecutive rows of ``u_block``."""
+    change = np.any(u_block[1:] != u_block[:-1], axis=1)
+    starts = np.concatenate([[0], np.nonzero(change)[0] + 1, [len(u_block)]])
+    for a, b in zip(starts[:-1], starts[1:]):
+        yield int(a), int(b - a)
+
+
+def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[float] = None,
+                progress: Optional[Progress] = None) -> VariantResult:
+    """Integrate one variant for ``duration`` (default: the scenario's) and sample it."""
+    params = variant_params(scenario, variant)
+    model = UVMSModel(params)
+    dt = float(scenario.dt if scenario.dt is not None else model.dt_default)
+    n = steps_per_sample(dt, scenario.output_rate, scenario.source)
+    t_end = float(scenario.duration if duration is None else duration)
+    n_samples = int(math.floor(t_end * scenario.output_rate + 1e-9)) + 1
+    profiles = variant.input_profiles(tuple(INPUT_NAMES))
+    constant_everywhere = all(p.constant_over(0.0, t_end) for p in profiles)
+    x = initial_state(model, params, variant)
+    rows = np.empty((n_samples, len(OUTPUT_COLUMNS)))
+    k_offsets = np.arange(n)
+    u_const = np.array([p.value(0.0) for p in profiles]) if constant_everywhere else None
+    t0 = time.perf_counter()
+    steps = 0
+    for i in range(n_samples):
+        step0 = i * n
+        t_i = step0 * dt
+        if u_const is not None:
+            u_i = u_const
+        else:
+            u_i = np.array([p.value(t_i) for p in profiles])
+        rows[i] = model.outputs(t_i, x, u_i).as_row()
+        if i == n_samples - 1:
+            break
+        try:
+            if u_const is not None:
+                x = model.step_n(x, u_const, t_i, dt, n)
+            else:
+                t_k = (step0 + k_offsets) * dt
+                u_block = np.stack([np.asarray(p.value(t_k), dtype=float) for p in profiles],
+                                   axis=1)
+                for a, count in _groups(u_block):
+                    t_a = (step0 + a) * dt
+                    if count == 1:
+                        x = model.step(x, u_block[a], t_a, dt)
+                    else:
+                        x = model.step_n(x, u_block[a], t_a, dt, count)
+        except DivergenceError as exc:
+            raise DivergenceError(f'scenario {scenario.name!r} variant {variant.name!r}: {exc}',
+                                  exc.state_name, exc.time, exc.value) from exc
+        steps += n
+        if progress is not None:
+            progress((i + 1) / (n_samples - 1))
+    return VariantResult(name=variant.name, label=variant.label, columns=tuple(OUTPUT_COLUMNS),
+                         data=rows, params=params, plot=variant.plot,
+                         wall_time=time.perf_counter() - t0, steps=steps)
+
+
+def run_scenario(scenario: Scenario, *, duration: Optional[float] = None,
+                 progress: Optional[Callable[[str, float], None]] = None) -> ScenarioRun:
+    """Run every variant of ``scenario``; ``progress(variant_name, fraction)`` if given."""
+    results = {}
+    for v in scenario.variants:
+        cb = None if progress is None else (lambda f, _n=v.name: progress(_n, f))
+        results[v.name] = run_variant(scenario, v, duration=duration, progress=cb)
+    t_end = float(scenario.duration if duration is None else duration)
+    return ScenarioRun(scenario=scenario, results=MappingProxyType(results), duration=t_end)
