@@ -98,7 +98,8 @@ def _unknown_overrides(node: Node) -> list[str]:
             known = [NODE_PREFIX + k for k in NODE_SCHEMA_BY_NAME]
         else:
             continue
-        close = difflib.get_close_matches(name, known, n=1)
+        close = [k for k in known if k.lower() == name.lower()] or \
+            difflib.get_close_matches(name, known, n=1)
         bad.append(f"'{name}'" + (f" (did you mean '{close[0]}'?)" if close else ''))
     return bad
 

@@ -80,6 +80,18 @@ class UVMSSimNode(Node):
     def __init__(self, node_name: str = 'uvms_sim', **kwargs: Any) -> None:
         """Declare the parameters, build the model and the ROS interface (not yet running)."""
         super().__init__(node_name, **kwargs)
+        self._stopped = True  # nothing to stop until the set-up is complete
+        self._thread: threading.Thread | None = None
+        self.recorder: Any = None
+        try:
+            self._setup()
+        except BaseException:
+            self._close_recorder()
+            super().destroy_node()
+            raise
+        self._stopped = False
+
+    def _setup(self) -> None:
         declare_all(self, load_params(), load_node_defaults())
         self.params = read_model_params(self)
         self.cfg = cfg = read_node_config(self)
@@ -114,8 +126,6 @@ class UVMSSimNode(Node):
         self.finished = threading.Event()
         self._stop_evt = threading.Event()
         self._wake = threading.Event()
-        self._thread: threading.Thread | None = None
-        self._stopped = False
         # statistics
         self.rejected: dict[tuple[str, str], int] = {
             (t, k): 0 for t in COMMAND_TOPICS for k in REJECT_KINDS}
@@ -150,7 +160,6 @@ class UVMSSimNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
         # recording (issue 5)
-        self.recorder: Any = None
         if cfg.record_path:
             self._open_recorder()
         # compile / warm the kernels before the first deadline

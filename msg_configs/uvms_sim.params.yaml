@@ -1,0 +1,95 @@
+# uvms_sim_ros parameters: a ROS 2 parameter file (ros2 run uvms_sim_ros uvms_sim --ros-args
+# --params-file <this file>). It is the ONE place where the model defaults live: the offline
+# tools read the `model` group too. Units and ranges: uvms_sim_ros/model/params.py (PARAM_SCHEMA).
+# Defaults = MODEL.md §0 "default (physical)": Table I values [P] and §7 defaults [R].
+/**:
+  ros__parameters:
+    model:
+      # switches (MODEL.md §0)
+      coupling: full                  # fixed_base | none | km | full
+      joint: hysteretic               # rigid | torsional | hysteretic
+      rotor: spong                    # spong | full
+      gear: consistent                # consistent | paper
+      hull_added_mass_coriolis: true  # C_A of the hull (Munk moment); false in the paper preset
+      vehicle_buoyancy: trim          # trim (B = W) | geometric
+      link_buoyancy: neutral          # neutral | geometric
+      hydrodynamics: true
+      quadratic_drag: true
+      viv_hull: true
+      viv_links: false
+      viv_formula: standard           # standard | paper
+      friction: true
+      bw_variant: standard            # standard | paper_abs
+      # environment
+      rho: 1000.0                     # kg/m^3
+      g: 9.81                         # m/s^2
+      current: [0.0, 0.0, 0.0]        # m/s, world ENU
+      # hull, Table I
+      m_v: 53.97                      # kg
+      l_v: 1.1                        # m
+      d_v: 0.25                       # m
+      J_G: [0.34, 3.71, 3.71]         # kg m^2
+      r_g: [0.0, 0.0, 0.0]            # m
+      r_b: [0.0, 0.0, 0.015]          # m (z up: CB above CG)
+      hull_damping: [0.01, 0.01, 0.01, 0.02, 0.02, 0.02]
+      C_d: 1.25
+      C_d_axial: 1.25
+      C_l: 1.15
+      St: 2.0
+      viv_phase0: 0.0                 # rad
+      added_mass_axial_factor: 0.1
+      # arm, Table I and MODEL.md §7
+      m_link: [1.5708, 1.5708]        # kg
+      l_link: [0.2, 0.2]              # m
+      d_link: [0.025, 0.025]          # m
+      l_c: [0.1, 0.1]                 # m
+      I_link: [0.01, 0.01]            # kg m^2
+      s_u: 0.25                       # m
+      s_v: 0.0                        # m
+      s_w: -0.125                     # m
+      m_a: [0.2, 0.2]                 # kg
+      J_a: [1.0e-4, 1.0e-4]           # kg m^2
+      J_t_ratio: 0.5
+      c_alpha: [0.02, 0.02]           # N m s/rad
+      c_beta: [0.02, 0.02]            # N m s/rad
+      # joints (MODEL.md §4)
+      N: 1.0
+      k_l: 0.6                        # N m/rad (also the Bouc-Wen K)
+      c_j: 0.2                        # N m s/rad
+      bw_A: 1.0
+      bw_a: 161.0
+      bw_b: 0.1
+      bw_n: 2.1
+      bw_sigma: 0.5
+      bw_kappa: 0.0
+      F_C: 0.01                       # N m
+      F_S: 0.01                       # N m
+      v_s: 0.1                        # rad/s
+      mu_s: 0.1
+      lambda_f: 0.5                   # s/rad
+      k_m: 0.0                        # N m/rad
+      # initial state (MODEL.md §7)
+      position0: [0.0, 0.0, 0.0]
+      euler0: [0.0, 0.0, 0.0]
+      alpha0: [1.5707963267948966, 0.0]
+      # integration (MODEL.md §9)
+      dt: 0.0005                      # s
+    node:
+      # node parameters (uvms_sim_ros/ros/node_params.py NODE_SCHEMA; docs/ROS.md)
+      # the physics step is model.dt; the control period 1/publish_rate must be a multiple of it
+      publish_rate: 100.0             # Hz (control period 10 ms = 20 physics steps)
+      real_time_factor: 1.0           # live; 0 = as fast as possible
+      command_timeout: 0.5            # live; s of simulation time, 0 = hold forever
+      frame_prefix: ''                # prefix of base_frame and ee_frame, e.g. 'uvms1/'
+      world_frame: world              # ENU, not prefixed
+      base_frame: base_link           # FLU
+      ee_frame: end_effector
+      record_path: ''                 # bag directory; empty = no recording
+      record_storage: mcap            # mcap | sqlite3
+      demo: ''                        # '' / false = off, 'default' / true = built-in demo
+      duration: 0.0                   # s of simulation time, 0 = run until shut down
+      status_rate: 1.0                # Hz (wall clock) of ~/status
+      max_force: 1000.0               # live; N, per component of cmd/wrench force
+      max_torque: 500.0               # live; N m, per component of cmd/wrench torque
+      max_motor_torque: 10.0          # live; N m, per element of cmd/motor_torque
+      max_current: 5.0                # live; m/s, per component of cmd/current

@@ -1,0 +1,424 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""In-process tests of the simulation node through its ROS interface (topics, services, params).
+
+Each test starts a :class:`UVMSSimNode` (mostly at real_time_factor 0, as fast as possible) and a
+client node in one executor spinning in a background thread; every wait is bounded.
+"""
+
+import math
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import SetBool, Trigger
+
+from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model import load_params, PARAM_SCHEMA
+from uvms_sim_ros.paths import config_file
+from uvms_sim_ros.ros.node_params import load_node_defaults, NODE_SCHEMA
+from uvms_sim_ros.ros.sim_node import UVMSSimNode
+
+WAIT = 15.0  # s, upper bound of every wait
+
+
+@pytest.fixture(scope='module', autouse=True)
+def ros_context():
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+def wait_until(cond, timeout=WAIT, what='condition'):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return
+        time.sleep(0.005)
+    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+
+def stamp_s(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+class Client(Node):
+    """Talks to the simulator like any other ROS node would."""
+
+    def __init__(self, ns='/'):
+        super().__init__('uvms_test_client', namespace=ns)
+        self.last = {}
+        self.count = dict.fromkeys(('odom', 'joint_states', 'ee', 'clock', 'status'), 0)
+        for topic, kind, key in (('odom', Odometry, 'odom'),
+                                 ('joint_states', JointState, 'joint_states'),
+                                 ('end_effector/pose', PoseStamped, 'ee'),
+                                 ('/clock', Clock, 'clock'),
+                                 ('uvms_sim/status', DiagnosticStatus, 'status')):
+            self.create_subscription(kind, topic, self._store(key), 50)
+        self.wrench = self.create_publisher(WrenchStamped, 'cmd/wrench', 10)
+        self.motor = self.create_publisher(Float64MultiArray, 'cmd/motor_torque', 10)
+        self.current = self.create_publisher(Vector3Stamped, 'cmd/current', 10)
+        self.reset = self.create_client(Trigger, 'uvms_sim/reset')
+        self.pause = self.create_client(SetBool, 'uvms_sim/pause')
+        self.step = self.create_client(Trigger, 'uvms_sim/step')
+        self.set_params = self.create_client(SetParameters, 'uvms_sim/set_parameters')
+
+    def _store(self, key):
+        def cb(msg):
+            self.last[key] = msg
+            self.count[key] += 1
+        return cb
+
+    def clock(self):
+        return stamp_s(self.last['clock'].clock)
+
+    def status(self):
+        msg = self.last.get('status')
+        return {} if msg is None else {kv.key: kv.value for kv in msg.values}
+
+    def call(self, client, request):
+        assert client.wait_for_service(timeout_sec=WAIT), f'service {client.srv_name} missing'
+        future = client.call_async(request)
+        wait_until(future.done, what=f'response of {client.srv_name}')
+        return future.result()
+
+    def set_param(self, name, value):
+        if isinstance(value, list):
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=value)
+        elif isinstance(value, float):
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+        else:
+            raise TypeError(value)
+        req = SetParameters.Request(parameters=[ParameterMsg(name=name, value=pv)])
+        return self.call(self.set_params, req).results[0]
+
+    def send_wrench(self, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0), frame='base_link'):
+        msg = WrenchStamped()
+        msg.header.frame_id = frame
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
+        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = torque
+        self.wrench.publish(msg)
+
+    def send_motor(self, values):
+        self.motor.publish(Float64MultiArray(data=list(values)))
+
+    def send_current(self, xyz, frame='world'):
+        msg = Vector3Stamped()
+        msg.header.frame_id = frame
+        msg.vector.x, msg.vector.y, msg.vector.z = xyz
+        self.current.publish(msg)
+
+    def wait_sim(self, dt_sim, what='simulation time to advance'):
+        """Wait until /clock has advanced by dt_sim seconds from now."""
+        wait_until(lambda: 'clock' in self.last, what='a first /clock message')
+        t0 = self.clock()
+        wait_until(lambda: self.clock() >= t0 + dt_sim - 1e-9, what=what)
+
+
+class Harness:
+    def __init__(self, overrides):
+        params = [Parameter(k, value=v) for k, v in overrides.items()]
+        self.sim = UVMSSimNode(parameter_overrides=params)
+        self.client = Client()
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.sim)
+        self.executor.add_node(self.client)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+        wait_until(lambda: self.sim.count_subscribers('/clock') > 0
+                   and self.sim.count_publishers('cmd/wrench') > 0, what='discovery')
+        self.sim.start()
+        wait_until(lambda: 'status' in self.client.last or self.client.count['clock'] > 0,
+                   what='first output')
+
+    def close(self):
+        self.sim.stop()
+        self.executor.shutdown(timeout_sec=5.0)
+        self.thread.join(timeout=5.0)
+        self.client.destroy_node()
+        self.sim.destroy_node()
+
+
+@pytest.fixture
+def make_sim():
+    made = []
+
+    def make(**overrides):
+        base = {'node.real_time_factor': 0.0, 'node.status_rate': 20.0}
+        base.update({k.replace('__', '.'): v for k, v in overrides.items()})
+        h = Harness(base)
+        made.append(h)
+        return h
+
+    yield make
+    for h in made:
+        h.close()
+
+
+def test_surge_force_moves_odom_forward(make_sim):
+    h = make_sim(node__command_timeout=0.0)
+    c = h.client
+    wait_until(lambda: 'odom' in c.last, what='odom')
+    x0 = c.last['odom'].pose.pose.position.x
+    ee0 = c.last['ee'].pose.position
+    assert (ee0.x, ee0.y, ee0.z) == pytest.approx((0.25, 0.0, -0.525))  # MODEL.md §2
+    c.send_wrench(force=(20.0, 0.0, 0.0))
+    c.wait_sim(1.5)
+    odom = c.last['odom']
+    assert odom.header.frame_id == 'world'
+    assert odom.child_frame_id == 'base_link'
+    assert odom.pose.pose.position.x > x0 + 0.05
+    assert odom.twist.twist.linear.x > 0.05
+    assert abs(odom.pose.pose.position.y) < 0.02
+    assert stamp_s(odom.header.stamp) > 1.0
+    ee = c.last['ee']
+    assert ee.header.frame_id == 'world'
+    assert ee.pose.position.z > -0.525 + 0.01  # the drag on the arm swings it backwards
+
+
+def test_command_timeout_zeroes_wrench(make_sim):
+    h = make_sim(node__command_timeout=0.2)
+    c = h.client
+    c.wait_sim(0.05)
+    c.send_wrench(force=(20.0, 0.0, 0.0))
+    wait_until(lambda: h.sim.accepted['cmd/wrench'] == 1, what='wrench accepted')
+    wait_until(lambda: c.status().get('u.f_u') == '20', what='f_u applied')
+    c.wait_sim(0.4)
+    wait_until(lambda: c.status().get('u.f_u') == '0', what='f_u zeroed after the timeout')
+    assert c.last['odom'].twist.twist.linear.x > 0.0  # it was applied for a while
+
+
+def test_motor_torque_moves_joint_states(make_sim):
+    h = make_sim(node__command_timeout=0.0)
+    c = h.client
+    wait_until(lambda: 'joint_states' in c.last, what='joint_states')
+    js0 = c.last['joint_states']
+    assert list(js0.name) == ['joint1', 'joint2', 'motor1', 'motor2']
+    assert js0.position[0] == pytest.approx(math.pi / 2, abs=1e-3)
+    c.send_motor([0.1, 0.1])
+    c.wait_sim(1.0)
+    js = c.last['joint_states']
+    assert abs(js.position[0] - js0.position[0]) > 0.01
+    assert abs(js.position[2] - js0.position[2]) > 0.01  # motor beta / N
+    assert js.effort[2] == pytest.approx(0.1 * h.sim.params.N)
+    assert js.effort[3] == pytest.approx(0.1 * h.sim.params.N)
+
+
+def test_current_topic_and_parameter_move_the_vehicle(make_sim):
+    h = make_sim()
+    c = h.client
+    c.wait_sim(0.05)
+    p0 = c.last['odom'].pose.pose.position
+    x0, y0 = p0.x, p0.y
+    c.send_current((0.3, 0.0, 0.0))
+    wait_until(lambda: c.status().get('u.current_x') == '0.3', what='current applied')
+    c.wait_sim(2.0)
+    p1 = c.last['odom'].pose.pose.position
+    assert p1.x > x0 + 0.01, 'the current along +x (world) pushes the vehicle to +x'
+    # the parameter takes over (last writer wins) and pushes the vehicle to -y
+    result = c.set_param('model.current', [0.0, -0.3, 0.0])
+    assert result.successful, result.reason
+    wait_until(lambda: c.status().get('u.current_y') == '-0.3', what='parameter applied')
+    c.wait_sim(2.0)
+    p2 = c.last['odom'].pose.pose.position
+    assert p2.y < y0 - 0.01
+
+
+def test_pause_freezes_clock_and_step_advances_one_period(make_sim):
+    h = make_sim()
+    c = h.client
+    c.wait_sim(0.1)
+    resp = c.call(c.step, Trigger.Request())
+    assert not resp.success and 'pause' in resp.message
+    assert c.call(c.pause, SetBool.Request(data=True)).success
+    time.sleep(0.2)  # let in-flight messages arrive
+    n0, t0 = c.count['clock'], c.clock()
+    time.sleep(0.3)
+    assert c.count['clock'] == n0, '/clock must not advance while paused'
+    assert c.clock() == t0
+    assert c.call(c.step, Trigger.Request()).success
+    wait_until(lambda: c.count['clock'] > n0, what='the /clock of the single step')
+    period = h.sim.period
+    assert c.clock() == pytest.approx(t0 + period, abs=1e-9)
+    time.sleep(0.2)
+    assert c.count['clock'] == n0 + 1, 'one step publishes exactly one /clock'
+    assert c.call(c.pause, SetBool.Request(data=False)).success
+    c.wait_sim(0.1, what='/clock to resume')
+
+
+def test_reset_restores_initial_state(make_sim):
+    h = make_sim(node__command_timeout=0.0)
+    c = h.client
+    c.send_wrench(force=(20.0, 0.0, 0.0), torque=(0.0, 0.0, 2.0))
+    c.send_motor([0.1, -0.1])
+    c.wait_sim(1.0)
+    assert c.last['odom'].pose.pose.position.x > 0.01
+    assert c.call(c.pause, SetBool.Request(data=True)).success
+    t_before = h.sim.sim_time
+    n = c.count['odom']
+    resp = c.call(c.reset, Trigger.Request())
+    assert resp.success, resp.message
+    wait_until(lambda: c.count['odom'] > n, what='odom of the reset state')
+    time.sleep(0.1)
+    odom, js = c.last['odom'], c.last['joint_states']
+    p, q = odom.pose.pose.position, odom.pose.pose.orientation
+    assert (p.x, p.y, p.z) == (0.0, 0.0, 0.0)
+    assert (q.x, q.y, q.z) == pytest.approx((0.0, 0.0, 0.0)) and q.w == pytest.approx(1.0)
+    tw = odom.twist.twist
+    assert (tw.linear.x, tw.linear.y, tw.angular.z) == (0.0, 0.0, 0.0)
+    assert list(js.position[:2]) == pytest.approx([math.pi / 2, 0.0])
+    assert list(js.velocity) == [0.0] * 4
+    assert stamp_s(odom.header.stamp) >= t_before - 1e-9, 'simulation time never goes back'
+    # the commands were cleared: stepping from the reset state leaves the vehicle at rest
+    assert c.call(c.step, Trigger.Request()).success
+    wait_until(lambda: c.count['odom'] > n + 1, what='odom after a step')
+    assert abs(c.last['odom'].pose.pose.position.x) < 1e-6
+
+
+def test_bad_input_rejected_counted_and_publishing_continues(make_sim):
+    h = make_sim(node__command_timeout=0.0)
+    c = h.client
+    c.wait_sim(0.05)
+    nan, inf = float('nan'), float('inf')
+    c.send_wrench(force=(nan, 0.0, 0.0))
+    c.send_wrench(torque=(0.0, inf, 0.0))
+    c.send_wrench(force=(5.0, 0.0, 0.0), frame='map')
+    c.send_wrench(force=(1.0e7, 0.0, 0.0))
+    c.send_wrench(torque=(0.0, 0.0, -1.0e6))
+    c.send_motor([0.1, 0.1, 0.1])
+    c.send_motor([])
+    c.send_motor([nan, 0.0])
+    c.send_motor([100.0, 0.0])
+    c.send_current((0.1, 0.0, 0.0), frame='base_link')
+    c.send_current((inf, 0.0, 0.0))
+    c.send_current((0.0, 10.0, 0.0))
+    expected = {
+        'rejected.cmd/wrench.nonfinite': 2, 'rejected.cmd/wrench.frame': 1,
+        'rejected.cmd/wrench.magnitude': 2, 'rejected.cmd/motor_torque.length': 2,
+        'rejected.cmd/motor_torque.nonfinite': 1, 'rejected.cmd/motor_torque.magnitude': 1,
+        'rejected.cmd/current.frame': 1, 'rejected.cmd/current.nonfinite': 1,
+        'rejected.cmd/current.magnitude': 1, 'rejected_total': 12,
+    }
+
+    def counted():
+        s = c.status()
+        return all(s.get(k) == str(v) for k, v in expected.items())
+
+    wait_until(counted, what=f'rejection counts {expected} in ~/status')
+    status = c.status()
+    assert all(status[f'u.{n}'] == '0' for n in ('f_u', 'tau_q', 'tau_r', 'tau_beta1',
+                                                 'current_x', 'current_y'))
+    assert all(v == 0 for v in h.sim.accepted.values())
+    assert c.last['status'].level == DiagnosticStatus.WARN
+    # the simulation keeps running and a good command is still accepted
+    c.wait_sim(0.5, what='/clock after bad input')
+    c.send_wrench(force=(3.0, 0.0, 0.0), frame='')
+    wait_until(lambda: c.status().get('u.f_u') == '3', what='a valid wrench after bad ones')
+    assert c.status()['rejected_total'] == '12'
+
+
+def test_invalid_parameters_refused_with_reason(make_sim):
+    h = make_sim()
+    c = h.client
+    r = c.set_param('node.real_time_factor', -1.0)
+    assert not r.successful and 'real_time_factor' in r.reason
+    r = c.set_param('model.current', [0.0, 0.0])
+    assert not r.successful and 'model.current' in r.reason and '3 numbers' in r.reason
+    r = c.set_param('model.current', [0.0, 9.0, 0.0])
+    assert not r.successful and 'model.current' in r.reason
+    r = c.set_param('model.k_l', 0.02)
+    assert not r.successful and 'read-only' in r.reason
+    r = c.set_param('node.max_current', 10.0)
+    assert not r.successful and 'max_current' in r.reason
+    r = c.set_param('node.command_timeout', 0.25)
+    assert r.successful
+    assert h.sim.get_parameter('node.command_timeout').value == 0.25
+    assert h.sim.get_parameter('model.k_l').value == 0.6
+
+
+def test_divergence_caught_and_reset_recovers(make_sim):
+    h = make_sim(node__command_timeout=0.0, node__max_torque=1.0e9)
+    c = h.client
+    c.wait_sim(0.05)
+    c.send_wrench(torque=(0.0, 0.0, 1.0e8))
+    wait_until(lambda: c.status().get('diverged') == 'true', what='divergence reported')
+    assert c.last['status'].level == DiagnosticStatus.ERROR
+    time.sleep(0.2)
+    n, t_stop = c.count['odom'], c.clock()
+    time.sleep(0.3)
+    assert c.count['odom'] == n, 'no output is published after a divergence'
+    odom = c.last['odom']
+    assert all(math.isfinite(v) for v in (odom.pose.pose.position.x,
+                                          odom.twist.twist.angular.z))
+    assert c.call(c.step, Trigger.Request()).success is False
+    assert c.call(c.reset, Trigger.Request()).success
+    wait_until(lambda: c.status().get('diverged') == 'false', what='divergence cleared')
+    c.wait_sim(0.2, what='/clock after the reset')
+    assert c.clock() > t_stop
+    assert abs(c.last['odom'].twist.twist.angular.z) < 1e-6
+
+
+def test_parameters_declared_from_schema_and_params_file(make_sim):
+    h = make_sim()
+    sim = h.sim
+    defaults = load_params()
+    for spec in PARAM_SCHEMA:
+        name = 'model.' + spec.name
+        d = sim.describe_parameter(name)
+        assert d.read_only == (not spec.live), name
+        assert spec.description in d.description
+        if spec.unit:
+            assert f'[{spec.unit}]' in d.description, name
+        if spec.kind == 'float':
+            assert d.floating_point_range[0].from_value == spec.low, name
+            assert d.floating_point_range[0].to_value == spec.high, name
+        value = sim.get_parameter(name).value
+        expected = getattr(defaults, spec.name)
+        if isinstance(expected, tuple):
+            value = tuple(value)
+        assert value == expected, name
+    assert sim.describe_parameter('model.current').read_only is False
+    node_defaults = load_node_defaults()
+    for spec in NODE_SCHEMA:
+        d = sim.describe_parameter('node.' + spec.name)
+        assert d.read_only == (not spec.live), spec.name
+    assert sim.get_parameter('node.publish_rate').value == node_defaults.publish_rate
+    # --params-file on the shipped file gives exactly the values of running without it
+    path = str(config_file('uvms_sim.params.yaml'))
+    with_file = UVMSSimNode(node_name='uvms_sim_file', cli_args=['--ros-args', '--params-file',
+                                                                 path])
+    plain = UVMSSimNode(node_name='uvms_sim_plain')
+    try:
+        for name in [*('model.' + s.name for s in PARAM_SCHEMA),
+                     *('node.' + s.name for s in NODE_SCHEMA)]:
+            a, b = with_file.get_parameter(name).value, plain.get_parameter(name).value
+            assert (list(a) if hasattr(a, 'tolist') else a) == \
+                (list(b) if hasattr(b, 'tolist') else b), name
+    finally:
+        with_file.destroy_node()
+        plain.destroy_node()
+
+
+@pytest.mark.parametrize('overrides, needle', [
+    ({'node.publish_rate': 300.0}, 'not a whole multiple'),
+    ({'model.k_L': 0.02}, "did you mean 'model.k_l'"),
+    ({'model.N': 2}, 'write 1.0, not 1'),
+    ({'model.coupling': 'loose'}, 'coupling'),
+    ({'node.record_storage': 'zip'}, 'record_storage'),
+])
+def test_startup_configuration_errors(overrides, needle):
+    params = [Parameter(k, value=v) for k, v in overrides.items()]
+    with pytest.raises(ConfigError, match=needle.replace('(', r'\(').replace('.', r'\.')):
+        UVMSSimNode(node_name='uvms_sim_bad', parameter_overrides=params)
