@@ -105,3 +105,27 @@ def test_hard_kill_readable_up_to_last_flush(tmp_path, storage):
             except Exception:  # noqa: BLE001 - the unfinished tail ends the stream
                 pass
         assert count == len(stamps)
+
+
+@pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
+def test_unfinished_bag_snapshot_out_of_order(tmp_path, storage):
+    """A copy taken after flush() (as a kill leaves it) reads back sorted by timestamp.
+
+    Commands are stamped by the executor thread and outputs by the simulation thread, so the
+    write order need not be the timestamp order; the recovered reader sorts stably.
+    """
+    import shutil
+
+    from uvms_sim_ros.bag import BagRecorder
+
+    rec = BagRecorder(tmp_path / 'live', storage)
+    for t_ns in (5, 3, 4, 9, 7):
+        rec.write_clock(t_ns)
+    rec.flush()
+    rec.write_clock(11)                   # after the last flush: may be lost
+    shutil.copytree(tmp_path / 'live', tmp_path / 'snap')
+    rec.close()
+    data = open_bag(tmp_path / 'snap')
+    assert data.recovered
+    assert data.clock.t_ns.tolist()[:5] == [3, 4, 5, 7, 9]
+    assert len(open_bag(tmp_path / 'live').clock) == 6

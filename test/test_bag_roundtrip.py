@@ -119,7 +119,7 @@ def test_roundtrip_every_topic(tmp_path, storage, threaded):
     np.testing.assert_allclose(bag.odom['euler'], quaternion_to_euler(exp['quat']))
     np.testing.assert_array_equal(bag.joint_states['position'], exp['joints'][:, 0])
     np.testing.assert_array_equal(bag.joint_states['alpha'], exp['joints'][:, 0, :2])
-    np.testing.assert_array_equal(bag.joint_states['beta_dot'], exp['joints'][:, 1, 2:])
+    np.testing.assert_array_equal(bag.joint_states['motor_velocity'], exp['joints'][:, 1, 2:])
     np.testing.assert_array_equal(bag.joint_states['tau_joint'], exp['joints'][:, 2, :2])
     np.testing.assert_array_equal(bag.ee_pose['position'], exp['ee'])
     np.testing.assert_array_equal(bag.cmd_wrench['wrench'], exp['wrench'])

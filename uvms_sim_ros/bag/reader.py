@@ -173,8 +173,10 @@ def _stack(name: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
     if name in (tp.ODOM.name, tp.EE_POSE.name):
         out['euler'] = quaternion_to_euler(out['quaternion'])
     if name == tp.JOINT_STATES.name:
-        out['alpha'], out['beta'] = out['position'][:, :2], out['position'][:, 2:]
-        out['alpha_dot'], out['beta_dot'] = out['velocity'][:, :2], out['velocity'][:, 2:]
+        # joints: alpha, alpha_dot, tau_joint; motors as published by the node: link side of
+        # the gear, beta / N, beta_dot / N and effort N tau_beta (docs/BAGS.md)
+        out['alpha'], out['motor_position'] = out['position'][:, :2], out['position'][:, 2:]
+        out['alpha_dot'], out['motor_velocity'] = out['velocity'][:, :2], out['velocity'][:, 2:]
         out['tau_joint'], out['motor_effort'] = out['effort'][:, :2], out['effort'][:, 2:]
     return out
 
@@ -301,8 +303,17 @@ def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]
     return fixed, _storage_name(store), True
 
 
-def _messages(reader: Any) -> Iterator[tuple[Any, int, bytes]]:
-    yield from reader.messages()
+def _messages(reader: Any, recovered: bool) -> Iterator[tuple[Any, int, bytes]]:
+    """Messages in timestamp order, ties in write order where the storage keeps it.
+
+    A recovered MCAP file has no index; its records are in write order, which a recorder fed
+    by several threads does not keep sorted by timestamp: scan, then sort stably.
+    """
+    storage = reader.storage
+    if recovered and hasattr(storage, 'messages_scan'):
+        yield from sorted(storage.messages_scan(reader.connections), key=lambda m: m[1])
+    else:
+        yield from reader.messages()
 
 
 def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
@@ -345,7 +356,7 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                     types[topic] = msgtype
                 store = tp.typestore()
                 counts: Counter[str] = Counter()
-                for conn, t_ns, raw in _messages(reader):
+                for conn, t_ns, raw in _messages(reader, recovered):
                     rel = tp.relative_name(conn.topic, ns)
                     if rel is None:
                         counts[conn.topic] += 1

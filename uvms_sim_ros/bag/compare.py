@@ -1,0 +1,364 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``uvms_bag_compare A B [--tol X] [--plot DIR] [--topics ...]``: compare two runs.
+
+A and B are bags (node or offline runs) or scenario CSV files (header =
+``uvms_sim_ros.model.OUTPUT_COLUMNS``). Per quantity the two trajectories are aligned in
+simulation time: B is interpolated linearly (quaternions: normalized linear interpolation
+with sign continuity) onto A's sample times inside the common time span. Printed per
+quantity: number of compared samples, RMS and maximum of the difference and the time of the
+maximum. The difference is the Euclidean norm of the vector difference (positions in m, joint
+angles in rad) and, for attitudes, the angle of the relative rotation (rad).
+
+Exit status: 0 all within tolerance (or no tolerance given), 1 a tolerance is exceeded,
+2 an input cannot be read or the runs do not overlap in time.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+import math
+import os
+from pathlib import Path
+import sys
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.errors import BagError
+
+__all__ = ['DEFAULT_QUANTITIES', 'Difference', 'QUANTITIES', 'Track', 'compare_tracks',
+           'load_tracks', 'main', 'plot_overlays']
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A compared quantity: its topic in a bag, its CSV columns, unit and kind."""
+
+    name: str
+    topic: str
+    columns: tuple[str, ...]
+    unit: str
+    kind: str          # 'vector' or 'quaternion' (x, y, z, w)
+    label: str
+
+
+QUANTITIES = {q.name: q for q in (
+    Quantity('ee_position', tp.EE_POSE.name, ('x_e', 'y_e', 'z_e'), 'm', 'vector',
+             'end-effector position'),
+    Quantity('position', tp.ODOM.name, ('x', 'y', 'z'), 'm', 'vector', 'vehicle position'),
+    Quantity('attitude', tp.ODOM.name, ('qx', 'qy', 'qz', 'qw'), 'rad', 'quaternion',
+             'vehicle attitude'),
+    Quantity('joint_angles', tp.JOINT_STATES.name, ('alpha1', 'alpha2'), 'rad', 'vector',
+             'joint angles'),
+    Quantity('ee_attitude', tp.EE_POSE.name, ('ee_qx', 'ee_qy', 'ee_qz', 'ee_qw'), 'rad',
+             'quaternion', 'end-effector attitude'),
+    Quantity('twist', tp.ODOM.name, ('u', 'v', 'w', 'p', 'q', 'r'), 'SI', 'vector',
+             'vehicle body twist'),
+    Quantity('joint_rates', tp.JOINT_STATES.name, ('alpha1_dot', 'alpha2_dot'), 'rad/s',
+             'vector', 'joint rates'),
+)}
+#: printed (and checked) unless --quantities says otherwise
+DEFAULT_QUANTITIES = ('ee_position', 'position', 'attitude', 'joint_angles')
+
+
+@dataclass(frozen=True)
+class Track:
+    """One quantity of one run: sample times (s, strictly increasing) and values (N, k)."""
+
+    t: np.ndarray
+    values: np.ndarray
+
+
+@dataclass(frozen=True)
+class Difference:
+    """Comparison result of one quantity (difference norms, see the module docstring)."""
+
+    quantity: str
+    unit: str
+    samples: int
+    rms: float
+    peak: float
+    t_max: float
+    t_start: float
+    t_end: float
+
+
+def _clean(t: np.ndarray, values: np.ndarray) -> Track:
+    """Sort by time (stable) and keep the last sample of equal times (e.g. after a reset)."""
+    order = np.argsort(t, kind='stable')
+    t, values = t[order], values[order]
+    keep = np.ones(t.size, dtype=bool)
+    keep[:-1] = t[1:] != t[:-1]
+    return Track(t[keep], values[keep])
+
+
+def _bag_tracks(path: Path, namespace: str | None) -> dict[str, Track]:
+    from uvms_sim_ros.bag.reader import open_bag
+
+    bag = open_bag(path, namespace=namespace)
+    fields = {'ee_position': 'position', 'position': 'position', 'attitude': 'quaternion',
+              'joint_angles': 'alpha', 'ee_attitude': 'quaternion', 'twist': 'twist',
+              'joint_rates': 'alpha_dot'}
+    tracks = {}
+    for name, q in QUANTITIES.items():
+        if bag.has(q.topic):
+            series = bag.get(q.topic)
+            tracks[name] = _clean(series.stamp, np.asarray(series[fields[name]], dtype=float))
+    return tracks
+
+
+def _csv_tracks(path: Path) -> dict[str, Track]:
+    try:
+        with path.open() as f:
+            header = f.readline().strip().lstrip('#').strip()
+        columns = [c.strip() for c in header.split(',')]
+        data = np.loadtxt(path, delimiter=',', skiprows=1, ndmin=2)
+    except (OSError, ValueError) as exc:
+        raise BagError(f'{path}: cannot read the CSV: {exc}', path=path) from exc
+    if 't' not in columns:
+        raise BagError(f"{path}: CSV has no 't' column (expected the OUTPUT_COLUMNS header "
+                       f'of a scenario run; got {columns[:6]}...)', path=path)
+    if data.shape[1] != len(columns):
+        raise BagError(f'{path}: CSV rows have {data.shape[1]} values for {len(columns)} '
+                       'header columns', path=path)
+    index = {c: i for i, c in enumerate(columns)}
+    t = data[:, index['t']]
+    tracks = {}
+    for name, q in QUANTITIES.items():
+        if all(c in index for c in q.columns):
+            tracks[name] = _clean(t, data[:, [index[c] for c in q.columns]])
+    return tracks
+
+
+def load_tracks(path: str | os.PathLike[str], namespace: str | None = None) -> dict[str, Track]:
+    """Tracks of every quantity available in a bag or a scenario CSV (BagError if unreadable)."""
+    path = Path(path)
+    if path.suffix.lower() == '.csv':
+        if not path.is_file():
+            raise BagError(f'{path}: no such CSV file', path=path)
+        return _csv_tracks(path)
+    return _bag_tracks(path, namespace)
+
+
+def _quat_continuous(q: np.ndarray) -> np.ndarray:
+    """Flip signs so that consecutive quaternions are in the same hemisphere."""
+    q = np.array(q, dtype=float)
+    if len(q) > 1:
+        flips = np.cumprod(np.where(np.sum(q[1:] * q[:-1], axis=1) < 0.0, -1.0, 1.0))
+        q[1:] *= flips[:, None]
+    return q
+
+
+def interpolate(track: Track, t: np.ndarray, kind: str) -> np.ndarray:
+    """Values of ``track`` at times ``t`` (inside its span): linear, or nlerp for quaternions."""
+    values = _quat_continuous(track.values) if kind == 'quaternion' else track.values
+    if track.t.size == 1:
+        out = np.repeat(values, t.size, axis=0)
+    else:
+        out = np.stack([np.interp(t, track.t, values[:, i]) for i in range(values.shape[1])],
+                       axis=1)
+    if kind == 'quaternion':
+        out /= np.linalg.norm(out, axis=1, keepdims=True)
+    return out
+
+
+def difference_norm(a: np.ndarray, b: np.ndarray, kind: str) -> np.ndarray:
+    """Per-sample difference: vector norm, or relative rotation angle (rad) for quaternions."""
+    if kind == 'quaternion':
+        return rotation_angle(a, b)
+    return np.linalg.norm(a - b, axis=1)
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angle (rad, in [0, pi]) of the rotation between unit quaternions a, b (..., 4) xyzw.
+
+    2 atan2(|v|, |w|) of the relative quaternion r = conj(a) b, accurate for small angles
+    (unlike 2 acos(|a . b|)).
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    av, aw = -a[..., :3], a[..., 3:]
+    bv, bw = b[..., :3], b[..., 3:]
+    rw = aw * bw - np.sum(av * bv, axis=-1, keepdims=True)
+    rv = aw * bv + bw * av + np.cross(av, bv)
+    return 2.0 * np.arctan2(np.linalg.norm(rv, axis=-1), np.abs(rw[..., 0]))
+
+
+def common_times(a: Track, b: Track) -> np.ndarray:
+    """A's sample times inside the overlap of both spans (1 ns slack for rounded stamps)."""
+    start, end = max(a.t[0], b.t[0]), min(a.t[-1], b.t[-1])
+    slack = 1e-9
+    return a.t[(a.t >= start - slack) & (a.t <= end + slack)].clip(b.t[0], b.t[-1])
+
+
+def compare_tracks(a: Mapping[str, Track], b: Mapping[str, Track],
+                   quantities: Sequence[str] = DEFAULT_QUANTITIES) -> list[Difference]:
+    """Compare ``quantities`` present in both runs (ValueError if one has none in common)."""
+    result = []
+    for name in quantities:
+        if name not in a or name not in b:
+            continue
+        q = QUANTITIES[name]
+        t = common_times(a[name], b[name])
+        if t.size == 0:
+            raise ValueError(f'{q.label}: the runs do not overlap in time (A: '
+                             f'{a[name].t[0]:g}..{a[name].t[-1]:g} s, B: {b[name].t[0]:g}..'
+                             f'{b[name].t[-1]:g} s)')
+        va = interpolate(a[name], t, q.kind)
+        vb = interpolate(b[name], t, q.kind)
+        d = difference_norm(va, vb, q.kind)
+        i = int(np.argmax(d))
+        result.append(Difference(name, q.unit, int(t.size), float(np.sqrt(np.mean(d * d))),
+                                 float(d[i]), float(t[i]), float(t[0]), float(t[-1])))
+    if not result:
+        raise ValueError(f'the runs have none of the quantities {list(quantities)} in common '
+                         f'(A: {sorted(a)}, B: {sorted(b)})')
+    return result
+
+
+def plot_overlays(a: Mapping[str, Track], b: Mapping[str, Track], quantities: Sequence[str],
+                  out_dir: str | os.PathLike[str], labels: tuple[str, str] = ('A', 'B')
+                  ) -> list[Path]:
+    """Write one overlay PNG per quantity (components of A and B, and the difference)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in quantities:
+        if name not in a or name not in b:
+            continue
+        q = QUANTITIES[name]
+        tb = a[name].values, b[name].values
+        components = q.columns
+        if q.kind == 'quaternion':       # plotted as ZYX Euler angles (deg), easier to read
+            from uvms_sim_ros.bag.reader import quaternion_to_euler
+            tb = tuple(np.degrees(np.unwrap(quaternion_to_euler(v), axis=0)) for v in tb)
+            components = tuple(f'{c} (deg)' for c in ('phi', 'theta', 'psi'))
+        ncomp = len(components)
+        fig, axes = plt.subplots(ncomp + 1, 1, sharex=True, figsize=(8, 1.6 * (ncomp + 1) + 1))
+        for i, ax in enumerate(axes[:-1]):
+            ax.plot(a[name].t, tb[0][:, i], label=labels[0], lw=1.5)
+            ax.plot(b[name].t, tb[1][:, i], '--', label=labels[1], lw=1.2)
+            ax.set_ylabel(components[i])
+            ax.grid(True, alpha=0.3)
+        axes[0].legend(loc='best', fontsize='small')
+        t = common_times(a[name], b[name])
+        if t.size:
+            d = difference_norm(interpolate(a[name], t, q.kind), interpolate(b[name], t, q.kind),
+                                q.kind)
+            axes[-1].plot(t, d, color='tab:red')
+        axes[-1].set_ylabel(f'|diff| ({q.unit})')
+        axes[-1].set_xlabel('simulation time t (s)')
+        axes[-1].grid(True, alpha=0.3)
+        fig.suptitle(f'{q.label}: {labels[0]} vs {labels[1]}', fontsize='medium')
+        fig.tight_layout()
+        path = out / f'{name}.png'
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _parse_tol(items: Sequence[str] | None, quantities: Sequence[str]) -> dict[str, float]:
+    """``['1e-6']`` -> every quantity; ``['position=1e-3', ...]`` -> per quantity."""
+    tol: dict[str, float] = {}
+    for item in items or ():
+        name, _, value = item.rpartition('=')
+        try:
+            x = float(value)
+        except ValueError:
+            raise ValueError(f'--tol {item!r}: expected X or QUANTITY=X with X a number') \
+                from None
+        if not (math.isfinite(x) and x >= 0):
+            raise ValueError(f'--tol {item!r}: the tolerance must be finite and >= 0')
+        if name and name not in QUANTITIES:
+            raise ValueError(f'--tol {item!r}: unknown quantity {name!r}; choose from '
+                             f'{sorted(QUANTITIES)}')
+        for q in ([name] if name else quantities):
+            tol[q] = x
+    return tol
+
+
+def _select(topics: Sequence[str] | None, quantities: Sequence[str] | None) -> list[str]:
+    chosen = list(quantities or [])
+    for topic in topics or ():
+        rel = topic.strip('/')
+        names = [n for n in DEFAULT_QUANTITIES if QUANTITIES[n].topic == rel]
+        if not names:
+            raise ValueError(f'--topics {topic!r}: expected one of odom, end_effector/pose, '
+                             'joint_states')
+        chosen += names
+    for name in chosen:
+        if name not in QUANTITIES:
+            raise ValueError(f'--quantities {name!r}: choose from {sorted(QUANTITIES)}')
+    return list(dict.fromkeys(chosen)) or list(DEFAULT_QUANTITIES)
+
+
+def format_table(diffs: Sequence[Difference], tol: Mapping[str, float]) -> str:
+    """Return the printed comparison table."""
+    lines = [f'{"quantity":14} {"unit":5} {"samples":>7} {"rms":>11} {"max":>11} '
+             f'{"t_max (s)":>10} {"tol":>9}  result']
+    for d in diffs:
+        limit = tol.get(d.quantity)
+        verdict = '' if limit is None else ('ok' if d.peak <= limit else 'EXCEEDED')
+        lines.append(f'{d.quantity:14} {d.unit:5} {d.samples:7d} {d.rms:11.4e} {d.peak:11.4e} '
+                     f'{d.t_max:10.4f} {"-" if limit is None else f"{limit:9.2e}":>9}  '
+                     f'{verdict}')
+    return '\n'.join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point (see the module docstring)."""
+    parser = argparse.ArgumentParser(
+        prog='uvms_bag_compare',
+        description='Compare two uvms runs (bags or scenario CSVs) aligned in simulation time.')
+    parser.add_argument('a', help='reference run: bag directory, .mcap/.db3 file, or .csv')
+    parser.add_argument('b', help='run to compare against the reference')
+    parser.add_argument('--tol', action='append', metavar='[QUANTITY=]X',
+                        help='maximum allowed difference (m or rad), for every compared '
+                             'quantity or for one (repeatable); exit 1 when exceeded')
+    parser.add_argument('--plot', metavar='DIR', help='write overlay PNGs into DIR')
+    parser.add_argument('--topics', nargs='+', metavar='TOPIC',
+                        help='compare only the quantities of these topics: odom (position, '
+                             'attitude), end_effector/pose (ee_position), joint_states '
+                             '(joint_angles)')
+    parser.add_argument('--quantities', nargs='+', metavar='Q',
+                        help=f'quantities to compare, from {sorted(QUANTITIES)} (default: '
+                             f'{" ".join(DEFAULT_QUANTITIES)})')
+    parser.add_argument('--namespace', help='namespace of the bags (default: from the bag)')
+    args = parser.parse_args(argv)
+    try:
+        quantities = _select(args.topics, args.quantities)
+        tol = _parse_tol(args.tol, quantities)
+        a = load_tracks(args.a, args.namespace)
+        b = load_tracks(args.b, args.namespace)
+        diffs = compare_tracks(a, b, quantities)
+    except (BagError, ValueError) as exc:
+        print(f'uvms_bag_compare: error: {exc}', file=sys.stderr)
+        return 2
+    missing = [q for q in quantities if q not in {d.quantity for d in diffs}]
+    print(f'A: {args.a}\nB: {args.b}\ncompared on t = {min(d.t_start for d in diffs):.6g} .. '
+          f'{max(d.t_end for d in diffs):.6g} s (B interpolated onto the times of A)')
+    print(format_table(diffs, tol))
+    if missing:
+        print(f'not in both runs (not compared): {" ".join(missing)}')
+    if args.plot:
+        labels = (Path(args.a).name, Path(args.b).name)
+        for path in plot_overlays(a, b, quantities, args.plot, labels=labels):
+            print(f'plot: {path}')
+    exceeded = [d.quantity for d in diffs if d.quantity in tol and d.peak > tol[d.quantity]]
+    exceeded += [q for q in missing if q in tol]        # a checked quantity must be there
+    if exceeded:
+        print(f'tolerance exceeded: {" ".join(exceeded)}')
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
