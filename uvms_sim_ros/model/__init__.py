@@ -1,0 +1,13 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The UVMS model (MODEL.md): parameters, state layout, compiled dynamics, steppers.
+
+Pure numerics: no rclpy, no rosbags (test/test_model_purity.py guards it).
+"""
+
+from uvms_sim_ros.model.layout import INPUT_NAMES, NX, OUTPUT_COLUMNS, STATE_NAMES
+from uvms_sim_ros.model.model import Outputs, UVMSModel
+from uvms_sim_ros.model.params import PARAM_SCHEMA, ParamSpec, UVMSParams, load_params
+
+__all__ = ['INPUT_NAMES', 'NX', 'OUTPUT_COLUMNS', 'PARAM_SCHEMA', 'STATE_NAMES', 'Outputs',
+           'ParamSpec', 'UVMSModel', 'UVMSParams', 'load_params']

@@ -1,0 +1,53 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Index layout of the state, input and output vectors (MODEL.md §2).
+
+State x (NX = 26), all SI:
+  p_W (3) world ENU position of O_v, m
+  q (4) unit quaternion world<-body, scalar first (w, x, y, z)
+  alpha (2) link angles, rad; beta (2) motor angles (motor side, relative to housing), rad
+  nu (6) body twist (u, v, w, p, q, r) in FLU, m/s and rad/s
+  alpha_dot (2), beta_dot (2), rad/s
+  z_h (2) Bouc-Wen states, rad
+  phi_vs (3) VIV phases of hull, link 1, link 2, rad  [R: the links' phases serve the optional
+  link VIV; MODEL.md §2 lists only the hull phase]
+"""
+
+from __future__ import annotations
+
+P = slice(0, 3)
+Q = slice(3, 7)
+ALPHA = slice(7, 9)
+BETA = slice(9, 11)
+NU = slice(11, 17)
+ALPHA_DOT = slice(17, 19)
+BETA_DOT = slice(19, 21)
+ZH = slice(21, 23)
+PHASE = slice(23, 26)
+NX = 26
+
+#: generalized velocity zeta = [nu; alpha_dot; beta_dot] is x[11:21]
+ZETA = slice(11, 21)
+
+STATE_NAMES: tuple[str, ...] = (
+    'x', 'y', 'z', 'qw', 'qx', 'qy', 'qz', 'alpha1', 'alpha2', 'beta1', 'beta2',
+    'u', 'v', 'w', 'p', 'q', 'r', 'alpha1_dot', 'alpha2_dot', 'beta1_dot', 'beta2_dot',
+    'z_h1', 'z_h2', 'phi_vs_hull', 'phi_vs_link1', 'phi_vs_link2')
+
+INPUT_NAMES: tuple[str, ...] = (
+    'f_u', 'f_v', 'f_w', 'tau_p', 'tau_q', 'tau_r', 'tau_beta1', 'tau_beta2',
+    'current_x', 'current_y', 'current_z')
+NU_INPUT = 11
+U_WRENCH = slice(0, 6)
+U_MOTOR = slice(6, 8)
+U_CURRENT = slice(8, 11)
+
+#: columns of :meth:`Outputs.as_row` (CSV header of offline runs)
+OUTPUT_COLUMNS: tuple[str, ...] = (
+    't',
+    'x', 'y', 'z', 'qx', 'qy', 'qz', 'qw', 'phi', 'theta', 'psi',
+    'u', 'v', 'w', 'p', 'q', 'r',
+    'alpha1', 'alpha2', 'alpha1_dot', 'alpha2_dot',
+    'beta1', 'beta2', 'beta1_dot', 'beta2_dot',
+    'tau_joint1', 'tau_joint2', 'z_h1', 'z_h2', 'phi_vs',
+    'x_e', 'y_e', 'z_e', 'ee_qx', 'ee_qy', 'ee_qz', 'ee_qw')
