@@ -13,6 +13,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
+import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -96,7 +97,8 @@ class Client(Node):
 
     def set_param(self, name, value):
         if isinstance(value, list):
-            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=value)
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                double_array_value=value)
         elif isinstance(value, float):
             pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
         else:
@@ -422,3 +424,29 @@ def test_startup_configuration_errors(overrides, needle):
     params = [Parameter(k, value=v) for k, v in overrides.items()]
     with pytest.raises(ConfigError, match=needle.replace('(', r'\(').replace('.', r'\.')):
         UVMSSimNode(node_name='uvms_sim_bad', parameter_overrides=params)
+
+
+def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
+    from uvms_sim_ros.bag.reader import open_bag
+
+    bag = tmp_path / 'demo_bag'
+    h = make_sim(node__demo='default', node__duration=10.5, node__record_path=str(bag),
+                 node__record_storage='sqlite3')
+    wait_until(h.sim.finished.is_set, what='node.duration to be reached')
+    assert h.sim.sim_time == pytest.approx(10.5)
+    h.sim.stop()  # finalizes the bag
+    data = open_bag(bag)
+    assert data.storage == 'sqlite3'
+    applied = data.applied_input
+    assert applied['source'][0] == 'initial,demo' and set(applied['source'][1:]) == {'demo'}
+    steps = applied['step']
+    assert np.all(np.diff(steps) > 0) and np.all(steps % h.sim.n_steps == 0)
+    u = np.asarray(applied['u'])
+    assert u[:, 0].max() == 20.0 and u[-1].tolist() == [0.0] * 11
+    odom = data.odom
+    pos = odom['position']
+    assert pos[-1][0] > 0.5, 'the surge phase moved the vehicle forward'
+    assert pos[-1][1] > 0.05, 'the current phase pushed it to +y'
+    assert len(data.clock) == len(odom) == int(round(10.5 / h.sim.period)) + 1
+    js = data.joint_states
+    assert np.ptp(js['alpha'][:, 0]) > 0.01, 'the motor torques swung the arm'

@@ -190,12 +190,12 @@ class NodeConfig:
 
     @property
     def base_frame_id(self) -> str:
-        """The body frame id with the prefix."""
+        """Return the body frame id with the prefix."""
         return self.frame_prefix + self.base_frame
 
     @property
     def ee_frame_id(self) -> str:
-        """The end-effector frame id with the prefix."""
+        """Return the end-effector frame id with the prefix."""
         return self.frame_prefix + self.ee_frame
 
     def to_dict(self) -> dict[str, Any]:

@@ -178,6 +178,8 @@ class UVMSSimNode(Node):
         if self._thread is not None:
             return
         with self._sim_lock:
+            if self._demo_active:
+                self._demo_update()  # the demo's first command is part of the initial input
             self._apply_pending()
             self._publish()
         self._status_wall = time.monotonic()
@@ -493,10 +495,17 @@ class UVMSSimNode(Node):
         with self._rec_lock:
             try:
                 rec.close()
-                self.get_logger().info(f'bag finalized: {rec.path} '
-                                       f'({rec.messages_written} messages)')
+                self._log('info', f'bag finalized: {rec.path} ({rec.messages_written} '
+                                  'messages)')
             except BagError as exc:
-                self.get_logger().error(f'bag not finalized cleanly: {exc}')
+                self._log('error', f'bag not finalized cleanly: {exc}')
+
+    def _log(self, level: str, text: str) -> None:
+        """Log through rclpy, or to stderr once the context is shut down (no rosout)."""
+        if rclpy.ok(context=self.context):
+            getattr(self.get_logger(), level)(text)
+        else:
+            print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr)
 
     # ------------------------------------------------------------------ status
     def _maybe_status(self) -> None:

@@ -1,0 +1,184 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``uvms_sim`` console script as a separate process, driven over DDS on localhost.
+
+The subprocess and the client context use their own ROS domain (not the suite's default), with
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. Every wait is bounded.
+"""
+
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import SetBool
+
+from uvms_sim_ros.bag.reader import open_bag
+
+DOMAIN = 77
+WAIT = 30.0
+
+
+def console_script(name):
+    """Path of an installed console script (the venv's bin first, then PATH)."""
+    local = Path(sys.executable).parent / name
+    found = str(local) if local.exists() else shutil.which(name)
+    assert found, f'console script {name!r} not installed: run scripts/setup_env.sh'
+    return found
+
+
+def sim_env():
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(DOMAIN)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def start_sim(*ros_args, tmp_path):
+    cmd = [console_script('uvms_sim'), '--ros-args', *ros_args]
+    log = open(tmp_path / 'uvms_sim.log', 'w+')
+    proc = subprocess.Popen(cmd, env=sim_env(), stdout=log, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL)
+    return proc, log
+
+
+def finish(proc, log, sig):
+    if proc.poll() is None:
+        proc.send_signal(sig)
+    try:
+        rc = proc.wait(timeout=WAIT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
+        rc = 'killed after timeout'
+    log.seek(0)
+    return rc, log.read()
+
+
+@pytest.fixture
+def client_context():
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN)
+    node = rclpy.create_node('uvms_process_test_client', context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    yield node, executor
+    executor.shutdown(timeout_sec=2.0)
+    node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor, cond, what, timeout=WAIT):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return
+        executor.spin_once(timeout_sec=0.05)
+    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
+    node, executor = client_context
+    bag = tmp_path / 'bag'
+    proc, log = start_sim('-r', '__ns:=/uvms', '-p', 'node.real_time_factor:=4.0',
+                          '-p', 'node.command_timeout:=0.0', '-p', f'node.record_path:={bag}',
+                          tmp_path=tmp_path)
+    try:
+        last = {}
+        node.create_subscription(Odometry, '/uvms/odom', lambda m: last.update(odom=m), 10)
+        node.create_subscription(Clock, '/clock', lambda m: last.update(clock=m), 10)
+        pub = node.create_publisher(WrenchStamped, '/uvms/cmd/wrench', 10)
+        spin_until(executor, lambda: 'odom' in last and pub.get_subscription_count() > 0,
+                   'odom from the uvms_sim process')
+        pause = node.create_client(SetBool, '/uvms/uvms_sim/pause')
+        assert pause.wait_for_service(timeout_sec=WAIT)
+        msg = WrenchStamped()
+        msg.header.frame_id = 'base_link'
+        msg.wrench.force.x = 20.0
+        pub.publish(msg)
+        x0 = last['odom'].pose.pose.position.x
+        spin_until(executor, lambda: last['odom'].pose.pose.position.x > x0 + 0.02,
+                   'the vehicle to move forward under the surge force')
+        future = pause.call_async(SetBool.Request(data=True))
+        spin_until(executor, future.done, 'the pause service')
+        assert future.result().success
+    finally:
+        rc, text = finish(proc, log, sig)
+    assert rc == 0, f'uvms_sim exit code {rc}; output:\n{text}'
+    assert 'Traceback' not in text, text
+    assert 'bag finalized' in text, text
+    assert (bag / 'metadata.yaml').exists()
+    data = open_bag(bag)
+    assert data.namespace == '/uvms'
+    data.require('odom', 'joint_states', 'end_effector/pose', '/clock', 'cmd/wrench',
+                 'applied_input')
+    applied = data.applied_input
+    assert applied['source'][0] == 'initial' and applied['step'][0] == 0
+    assert 'cmd/wrench' in applied['source']
+    k = applied['source'].index('cmd/wrench')
+    assert applied['u'][k][0] == 20.0
+    assert applied['step'][k] % data.require_run_info().steps_per_control == 0
+    assert data.odom['position'][-1][0] > 0.02
+
+
+def test_console_script_refuses_bad_configuration(tmp_path):
+    proc, log = start_sim('-p', 'node.publish_rate:=300.0', tmp_path=tmp_path)
+    rc = proc.wait(timeout=WAIT)
+    log.seek(0)
+    text = log.read()
+    assert rc == 2, text
+    assert 'node.publish_rate' in text and 'whole multiple' in text, text
+    assert 'Traceback' not in text, text
+
+
+def test_demo_commander_drives_the_simulator(tmp_path):
+    """uvms_demo_commander (process, on simulation time) drives an in-process simulator."""
+    import threading
+
+    from rclpy.parameter import Parameter
+
+    from uvms_sim_ros.ros.sim_node import UVMSSimNode
+
+    domain = DOMAIN + 1
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    bag = tmp_path / 'bag'
+    sim = UVMSSimNode(context=ctx, parameter_overrides=[
+        Parameter('node.real_time_factor', value=5.0),
+        Parameter('node.record_path', value=str(bag))])
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(sim)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    env = sim_env()
+    env['ROS_DOMAIN_ID'] = str(domain)
+    try:
+        sim.start()
+        proc = subprocess.run([console_script('uvms_demo_commander'), '--ros-args', '-p',
+                               'use_sim_time:=true'], env=env, capture_output=True,
+                              text=True, timeout=60, stdin=subprocess.DEVNULL)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert 'done' in proc.stderr + proc.stdout
+    finally:
+        sim.stop()
+        executor.shutdown(timeout_sec=5.0)
+        thread.join(timeout=5.0)
+        sim.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    data = open_bag(bag)
+    wrench = data.cmd_wrench['wrench']
+    assert wrench[:, 0].max() == 20.0 and wrench[-1].tolist() == [0.0] * 6
+    assert data.cmd_current['vector'][:, 1].max() == pytest.approx(0.3)
+    assert sum(1 for s in data.applied_input['source'] if 'cmd/wrench' in s) > 0
+    assert data.odom['position'][-1][0] > 0.5

@@ -1,0 +1,221 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Benchmark of the simulation node (``uvms_node_bench``; a script, not a test).
+
+Starts ``uvms_sim`` as a separate process (its own ROS domain, DDS on localhost) and subscribes
+to everything it publishes, like a real consumer would. Cases:
+
+* ``rtf1``: defaults (real_time_factor 1) for ``--duration`` s (30): achieved real-time factor
+  (from ``/clock`` against the wall clock), tick lateness p50/p99/max and late ticks (from the
+  node's ``~/status``, cumulative since start-up, so start-up is included), and the CPU share
+  of one core of the node process (``/proc/<pid>/stat`` utime + stime over the window);
+* ``rtf0``: real_time_factor 0 (as fast as possible, publishing on) for ``--fast-duration`` s
+  (10): achieved speed-up;
+* the same two with recording (``node.record_path``, MCAP) unless ``--no-record``.
+
+Prints a table, optionally writes JSON (``--json``). Example: ``uvms_node_bench --duration 30``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Any
+
+__all__ = ['main', 'run_case']
+
+CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+
+def _sim_command() -> list[str]:
+    local = Path(sys.executable).parent / 'uvms_sim'
+    found = str(local) if local.exists() else shutil.which('uvms_sim')
+    return [found] if found else [sys.executable, '-m', 'uvms_sim_ros.ros.sim_node']
+
+
+def _cpu_seconds(pid: int) -> float:
+    """Return utime + stime (s) of process ``pid`` (Linux /proc)."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+class _Listener:
+    """Client node: counts the outputs, keeps the last /clock and ~/status."""
+
+    def __init__(self, context: Any) -> None:
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Odometry
+        import rclpy
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+
+        self.node = rclpy.create_node('uvms_node_bench', context=context)
+        self.counts = {'odom': 0, 'joint_states': 0, 'end_effector/pose': 0, '/clock': 0}
+        self.clock = (0.0, 0.0)  # (wall at receipt, sim time)
+        self.status: dict[str, str] = {}
+        for topic, kind in (('odom', Odometry), ('joint_states', JointState),
+                            ('end_effector/pose', PoseStamped)):
+            self.node.create_subscription(kind, topic, self._counter(topic), 100)
+        self.node.create_subscription(Clock, '/clock', self._on_clock, 100)
+        self.node.create_subscription(DiagnosticStatus, 'uvms_sim/status', self._on_status, 10)
+
+    def _counter(self, topic: str) -> Any:
+        def cb(msg: Any) -> None:
+            self.counts[topic] += 1
+        return cb
+
+    def _on_clock(self, msg: Any) -> None:
+        self.counts['/clock'] += 1
+        self.clock = (time.monotonic(), msg.clock.sec + msg.clock.nanosec * 1e-9)
+
+    def _on_status(self, msg: Any) -> None:
+        self.status = {kv.key: kv.value for kv in msg.values}
+
+
+def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
+             context: Any, executor: Any, extra: list[str] | None = None) -> dict[str, Any]:
+    """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures."""
+    args = ['--ros-args', '-p', f'node.real_time_factor:={rtf}']
+    if record_dir is not None:
+        args += ['-p', f'node.record_path:={record_dir / name}']
+    args += extra or []
+    proc = subprocess.Popen(_sim_command() + args, stdin=subprocess.DEVNULL,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    listener = _Listener(context)
+    executor.add_node(listener.node)
+    try:
+        deadline = time.monotonic() + 60.0
+        while not listener.status and time.monotonic() < deadline:
+            if proc.poll() is not None:
+                raise RuntimeError(f'uvms_sim exited with {proc.returncode}:\n'
+                                   f'{proc.stdout.read() if proc.stdout else ""}')
+            executor.spin_once(timeout_sec=0.05)
+        if not listener.status:
+            raise RuntimeError('no ~/status from uvms_sim within 60 s')
+        # settle for 1 s, then measure
+        end_settle = time.monotonic() + 1.0
+        while time.monotonic() < end_settle:
+            executor.spin_once(timeout_sec=0.05)
+        counts0 = dict(listener.counts)
+        clock0 = listener.clock
+        cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
+        end = wall0 + duration
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        cpu1, wall1 = _cpu_seconds(proc.pid), time.monotonic()
+        clock1 = listener.clock
+        counts1 = dict(listener.counts)
+        status = dict(listener.status)
+    finally:
+        executor.remove_node(listener.node)
+        listener.node.destroy_node()
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+        try:
+            out, _ = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+    wall = wall1 - wall0
+    result: dict[str, Any] = {
+        'case': name, 'rtf_target': rtf, 'recording': record_dir is not None,
+        'wall_s': round(wall, 3),
+        'rtf_achieved': (clock1[1] - clock0[1]) / max(clock1[0] - clock0[0], 1e-9),
+        'cpu_share_of_one_core': (cpu1 - cpu0) / wall,
+        'topic_rates_hz': {k: (counts1[k] - counts0[k]) / wall for k in counts1},
+        'exit_code': proc.returncode,
+    }
+    if rtf > 0:
+        result.update({
+            'lateness_p50_ms': float(status.get('lateness_p50_ms_total', 'nan')),
+            'lateness_p99_ms': float(status.get('lateness_p99_ms_total', 'nan')),
+            'lateness_max_ms': float(status.get('lateness_max_ms_total', 'nan')),
+            'late_ticks': int(status.get('late_ticks_total', '0')),
+            'paced_ticks': int(status.get('paced_ticks_total', '0')),
+            'overruns': int(status.get('overruns_total', '0')),
+        })
+    if record_dir is not None:
+        result['record_dropped'] = int(status.get('record_dropped', '0'))
+        result['bag_finalized'] = (record_dir / name / 'metadata.yaml').exists()
+    if proc.returncode != 0 or 'Traceback' in (out or ''):
+        result['output'] = out
+    return result
+
+
+def _table(results: list[dict[str, Any]]) -> str:
+    lines = [f'{"case":<14} {"rec":<4} {"RTF":>8} {"CPU":>7} {"p50 ms":>8} {"p99 ms":>8} '
+             f'{"max ms":>8} {"late":>6} {"odom Hz":>8}']
+    for r in results:
+        def f(key: str, fmt: str) -> str:
+            return format(r[key], fmt) if key in r else '-'
+        lines.append(
+            f'{r["case"]:<14} {"yes" if r["recording"] else "no":<4} '
+            f'{r["rtf_achieved"]:>8.3f} {r["cpu_share_of_one_core"] * 100:>6.1f}% '
+            f'{f("lateness_p50_ms", ">8.3f"):>8} {f("lateness_p99_ms", ">8.3f"):>8} '
+            f'{f("lateness_max_ms", ">8.3f"):>8} {f("late_ticks", ">6d"):>6} '
+            f'{r["topic_rates_hz"]["odom"]:>8.1f}')
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console script ``uvms_node_bench``."""
+    ap = argparse.ArgumentParser(prog='uvms_node_bench', description=__doc__.split('\n')[0])
+    ap.add_argument('--duration', type=float, default=30.0,
+                    help='measured wall seconds of the real-time cases (default 30)')
+    ap.add_argument('--fast-duration', type=float, default=10.0,
+                    help='measured wall seconds of the real_time_factor 0 cases (default 10)')
+    ap.add_argument('--no-record', action='store_true', help='skip the recording cases')
+    ap.add_argument('--domain', type=int, default=int(os.environ.get('UVMS_BENCH_DOMAIN', 88)),
+                    help='ROS_DOMAIN_ID of the benchmark (default 88)')
+    ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
+    args = ap.parse_args(argv)
+
+    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=args.domain)
+    executor = SingleThreadedExecutor(context=context)
+    results = []
+    tmp = Path(tempfile.mkdtemp(prefix='uvms_node_bench_'))
+    try:
+        cases = [('rtf1', args.duration, 1.0, None), ('rtf0', args.fast_duration, 0.0, None)]
+        if not args.no_record:
+            cases += [('rtf1_record', args.duration, 1.0, tmp),
+                      ('rtf0_record', args.fast_duration, 0.0, tmp)]
+        for name, duration, rtf, rec in cases:
+            print(f'[uvms_node_bench] {name}: {duration:g} s ...', flush=True)
+            results.append(run_case(name, duration, rtf, rec, context, executor))
+    except KeyboardInterrupt:
+        print('[uvms_node_bench] interrupted', file=sys.stderr)
+        return 130
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        rclpy.try_shutdown(context=context)
+        shutil.rmtree(tmp, ignore_errors=True)
+    print(_table(results))
+    print(f'(CPU = share of one core of the uvms_sim process; lateness cumulative since '
+          f'start-up; {os.cpu_count()} cores)')
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2))
+    bad = [r['case'] for r in results if r['exit_code'] != 0]
+    if bad:
+        print(f'[uvms_node_bench] unclean exit in {bad}', file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
