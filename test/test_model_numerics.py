@@ -1,0 +1,144 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Steppers and coupling modes (MODEL.md §6, §9): RK4 order, reference, divergence, 'none'."""
+
+import math
+
+import numpy as np
+import pytest
+
+from uvms_sim_ros.errors import DivergenceError
+from uvms_sim_ros.model import UVMSModel, load_params
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.reference import integrate_reference
+
+
+def _drive(t):
+    u = np.zeros(L.NU_INPUT)
+    u[0], u[2], u[4] = 1.0, 0.5, 0.3
+    u[6] = 0.1 + 0.02 * math.sin(3 * t)
+    u[7] = 0.08
+    u[8:11] = (0.03, 0.02, 0.0)
+    return u
+
+
+def test_rk4_converges_at_fourth_order_to_the_reference():
+    """Default preset (hysteretic joints, friction, all hydrodynamics, full coupling, current)."""
+    model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
+    x0 = model.initial_state()
+    x0[L.BETA_DOT] = [0.5, 0.4]  # start away from the friction's zero-speed kink
+    x0[L.ALPHA_DOT] = [0.3, 0.2]
+    T = 0.4
+    u0 = _drive(0.0)
+    u0[6] = 0.1
+    ref = integrate_reference(model, x0, np.array([0.0, T]), u0, method='DOP853',
+                              rtol=1e-13, atol=1e-15, max_step=1e-3)[-1]
+    errs = []
+    # pre-asymptotic above 0.4 ms (the stiff motor modes, about 2200 1/s); measured orders
+    # here: 5.3 (0.8->0.4 ms), 4.48, 4.22
+    for dt in (4e-4, 2e-4, 1e-4):
+        x = model.step_n(x0, u0, 0.0, dt, int(round(T / dt)))
+        errs.append(np.max(np.abs(x - ref)))
+    order = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert errs[0] < 1e-9
+    assert all(3.7 < o < 4.7 for o in order), (errs, order)
+
+
+def test_default_step_agrees_with_lsoda_reference_on_the_default_preset():
+    model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
+    x0 = model.initial_state()
+    t = np.linspace(0.0, 5.0, 11)
+    u = _drive(0.0)
+    ref = integrate_reference(model, x0, t, u)  # MODEL.md: LSODA rtol 1e-8 atol 1e-10
+    x = x0
+    for k in range(1, len(t)):
+        x = model.step_n(x, u, t[k - 1], None, int(round((t[k] - t[k - 1]) / model.dt_default)))
+        ee_rk4 = model.outputs(t[k], x, u).ee_position
+        ee_ref = model.outputs(t[k], ref[k], u).ee_position
+        assert np.max(np.abs(ee_rk4 - ee_ref)) < 1e-6
+
+
+def test_divergence_raises_a_clear_error_naming_state_and_time():
+    model = UVMSModel(load_params())
+    x = model.initial_state()
+    u = np.zeros(L.NU_INPUT)
+    u[6] = 1e12  # absurd motor torque
+    with pytest.raises(DivergenceError) as info:
+        model.step_n(x, u, 0.0, None, 2000)
+    err = info.value
+    assert err.state_name in L.STATE_NAMES
+    assert 0.0 < err.time <= 1.0
+    assert err.state_name in str(err)
+
+
+def test_too_large_step_is_caught_not_returned_as_nan():
+    model = UVMSModel(load_params())
+    x = model.initial_state()
+    u = np.zeros(L.NU_INPUT)
+    u[6] = 0.1
+    with pytest.raises(DivergenceError):
+        model.step_n(x, u, 0.0, 5e-3, 20000)  # far beyond the 1.3 ms stability limit
+
+
+@pytest.mark.parametrize('bad', [np.nan, np.inf])
+def test_non_finite_input_is_rejected_by_name(bad):
+    model = UVMSModel(load_params())
+    u = np.zeros(L.NU_INPUT)
+    u[7] = bad
+    with pytest.raises(ValueError, match='tau_beta2'):
+        model.step(model.initial_state(), u, 0.0)
+    with pytest.raises(ValueError, match='shape'):
+        model.step(model.initial_state(), np.zeros(5), 0.0)
+
+
+def test_none_mode_vehicle_is_exactly_unaffected_by_arm_torques():
+    """Fig 9 property (MODEL.md §6): in 'none' the vehicle states stay exactly 0."""
+    model = UVMSModel(load_params(preset='paper', overrides={'coupling': 'none'}))
+    x = model.initial_state()
+    for k in range(200):
+        u = np.zeros(L.NU_INPUT)
+        u[6] = u[7] = 0.01 * math.sin(0.5 * k * 0.05)
+        x = model.step_n(x, u, k * 0.05, None, 100)
+    assert np.all(x[L.P] == 0.0) and np.all(x[L.NU] == 0.0)
+    assert np.all(x[L.Q] == [1.0, 0.0, 0.0, 0.0])
+    assert abs(x[7] - math.pi / 2) > 1e-3  # the arm moved
+
+
+def test_none_mode_unactuated_arm_stays_put_under_vehicle_motion():
+    model = UVMSModel(load_params(preset='paper', overrides={
+        'coupling': 'none', 'current': [0.05, 0.03, 0.0]}))
+    x = model.initial_state()
+    u = np.zeros(L.NU_INPUT)
+    u[0:6] = 1.0
+    u[8:11] = (0.05, 0.03, 0.0)
+    x = model.step_n(x, u, 0.0, None, 20000)
+    assert np.linalg.norm(x[L.P]) > 0.1
+    assert x[7:11] == pytest.approx([math.pi / 2, 0.0, math.pi / 2, 0.0], abs=1e-15)
+
+
+def test_full_coupling_arm_torque_moves_the_vehicle():
+    """Fig 9 in 'full' (MODEL.md §6): vehicle pitch small but nonzero, translation of mm."""
+    model = UVMSModel(load_params(preset='paper', overrides={'coupling': 'full'}))
+    x = model.initial_state()
+    thetas = []
+    for k in range(400):
+        u = np.zeros(L.NU_INPUT)
+        u[6] = u[7] = 0.01 * math.sin(0.5 * k * 0.05)
+        x = model.step_n(x, u, k * 0.05, None, 100)
+        thetas.append(model.outputs(k * 0.05, x, u).euler[1])
+    assert 1e-6 < np.max(np.abs(thetas)) < 0.05
+    assert 1e-5 < np.linalg.norm(x[L.P]) < 0.05
+
+
+def test_pure_surge_without_hull_ca_stays_in_the_vertical_plane():
+    # VIV is off: its lift is perpendicular to the cross-flow and breaks the symmetry by design
+    model = UVMSModel(load_params(preset='paper', overrides={'coupling': 'full',
+                                                             'viv_hull': False}))
+    x = model.initial_state()
+    u = np.zeros(L.NU_INPUT)
+    u[0] = 1.0
+    x = model.step_n(x, u, 0.0, None, 40000)
+    out = model.outputs(20.0, x, u)
+    assert out.position[0] > 1.0
+    assert abs(out.position[1]) < 1e-12 and abs(out.euler[0]) < 1e-12
+    assert abs(out.euler[2]) < 1e-12

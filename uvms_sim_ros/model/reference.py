@@ -1,0 +1,72 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Adaptive reference integration of the same right-hand side (MODEL.md §9).
+
+Used to validate the fixed-step RK4 and in the invariant tests.  Default method and
+tolerances are MODEL.md's: LSODA, rtol 1e-8, atol 1e-10, max_step 0.02 s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from uvms_sim_ros.errors import DivergenceError
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.model import UVMSModel
+
+InputFn = Callable[[float], np.ndarray]
+
+
+def integrate_reference(model: UVMSModel, x0: np.ndarray, t_eval: np.ndarray,
+                        u: np.ndarray | InputFn, method: str = 'LSODA', rtol: float = 1e-8,
+                        atol: float = 1e-10, max_step: float = 0.02) -> np.ndarray:
+    """States at ``t_eval`` (shape (len(t_eval), NX)) from ``x0`` at ``t_eval[0]``.
+
+    u: constant input vector or a function of time.  The quaternion is not renormalised
+    (the adaptive error control keeps it on the unit sphere to the tolerance).
+    Raises DivergenceError if the solver fails or the state leaves the finite range.
+    """
+    t_eval = np.asarray(t_eval, dtype=float)
+    ufun: InputFn = u if callable(u) else (lambda _t, _u=np.asarray(u, float): _u)
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        return model.rhs(t, x, ufun(t))
+
+    sol = solve_ivp(f, (float(t_eval[0]), float(t_eval[-1])), np.asarray(x0, float),
+                    method=method, t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
+    if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+        bad = np.argwhere(~np.isfinite(sol.y))
+        name = L.STATE_NAMES[int(bad[0, 0])] if bad.size else ''
+        t_bad = float(sol.t[-1]) if sol.t.size else float(t_eval[0])
+        raise DivergenceError(state_name=name, time=t_bad,
+                              message=f'reference integration failed at t = {t_bad:g} s: '
+                                      f'{sol.message}')
+    return np.ascontiguousarray(sol.y.T)
+
+
+def integrate_rk4(model: UVMSModel, x0: np.ndarray, t_end: float, dt: float,
+                  u: np.ndarray | InputFn, every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed-step RK4 from t = 0 to ``t_end``; returns (times, states) every ``every`` steps.
+
+    With a function input, u is evaluated at the start of each step (zero-order hold).
+    """
+    n = int(round(t_end / dt))
+    times = [0.0]
+    states = [np.asarray(x0, float)]
+    x = states[0]
+    const = not callable(u)
+    k = 0
+    while k < n:
+        m = min(every, n - k)
+        if const:
+            x = model.step_n(x, u, k * dt, dt, m)  # type: ignore[arg-type]
+        else:
+            for j in range(m):
+                x = model.step(x, u((k + j) * dt), (k + j) * dt, dt)  # type: ignore[operator]
+        k += m
+        times.append(k * dt)
+        states.append(x)
+    return np.array(times), np.array(states)
