@@ -7,6 +7,7 @@ client node in one executor spinning in a background thread; every wait is bound
 """
 
 import math
+import os
 import threading
 import time
 
@@ -33,11 +34,13 @@ from uvms_sim_ros.ros.node_params import load_node_defaults, NODE_SCHEMA
 from uvms_sim_ros.ros.sim_node import UVMSSimNode
 
 WAIT = 15.0  # s, upper bound of every wait
+#: a domain of its own (per process), so that a concurrent test run cannot feed this one /clock
+DOMAIN = 100 + os.getpid() % 40
 
 
 @pytest.fixture(scope='module', autouse=True)
 def ros_context():
-    rclpy.init()
+    rclpy.init(domain_id=DOMAIN)
     yield
     rclpy.try_shutdown()
 

@@ -24,7 +24,8 @@ from std_srvs.srv import SetBool
 
 from uvms_sim_ros.bag.reader import open_bag
 
-DOMAIN = 77
+#: domains of their own (DOMAIN and DOMAIN + 1, per process): concurrent runs never meet
+DOMAIN = 140 + (os.getpid() % 40) * 2
 WAIT = 30.0
 
 
