@@ -25,7 +25,7 @@ from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
 from uvms_sim_ros.bag.runinfo import RunInfo
 from uvms_sim_ros.errors import BagError
 
-__all__ = ['BagData', 'Series', 'open_bag', 'quaternion_to_euler']
+__all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'quaternion_to_euler', 'read_raw']
 
 
 def quaternion_to_euler(q: np.ndarray) -> np.ndarray:
@@ -397,3 +397,49 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
             raise BagError(f'{path}: bad run_info record: {exc}', path=path) from exc
     return BagData(path=path, storage=storage, namespace=ns, recovered=recovered,
                    series=series, other_topics=other, run_info=run_info, custom_data=custom)
+
+
+@dataclass(frozen=True)
+class RawMessage:
+    """One undecoded message: relative topic name, type, bag timestamp (ns) and CDR bytes."""
+
+    topic: str
+    msgtype: str
+    t_ns: int
+    data: bytes
+
+
+def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
+             namespace: str | None = None, recover: bool | str = 'auto'
+             ) -> tuple[list[RawMessage], str]:
+    """Undecoded messages of the known topics ``names`` in timestamp order, and the namespace.
+
+    For tools that republish recorded messages unchanged (``uvms_bag_replay``). Raises
+    BagError like :func:`open_bag`, also for a topic whose type is not the expected one.
+    """
+    path = Path(path)
+    from rosbags.rosbag2 import Reader
+
+    with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
+        source, _, recovered = _source(path, recover, tmp)
+        try:
+            with Reader(source) as reader:
+                custom = dict(getattr(reader.storage, 'metadata').custom or {}) \
+                    if hasattr(reader.storage, 'metadata') else {}
+                ns = tp.normalize_namespace(namespace) if namespace is not None else \
+                    _infer_namespace([c.topic for c in reader.connections], custom)
+                wanted = {tp.resolve(n, ns): n for n in names}
+                for conn in reader.connections:
+                    rel = wanted.get(conn.topic)
+                    if rel is not None and conn.msgtype != tp.TOPIC_BY_NAME[rel].msgtype:
+                        raise BagError(f'{path}: topic {conn.topic!r} has type {conn.msgtype},'
+                                       f' expected {tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
+                out = [RawMessage(wanted[conn.topic], conn.msgtype, int(t_ns), bytes(raw))
+                       for conn, t_ns, raw in _messages(reader, recovered)
+                       if conn.topic in wanted]
+        except BagError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
+            raise BagError(f'{path}: truncated or corrupt bag: {type(exc).__name__}: {exc}',
+                           path=path) from exc
+    return out, ns

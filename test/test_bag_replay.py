@@ -1,0 +1,227 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Bag replay tests on the shipped reference bag (test/resources/make_reference_bag.py).
+
+Guards: exact re-simulation of a node recording (1e-9), replay of its commands into a live
+node (within REPLAY_TOL), detection of a physical parameter change by the compare tool, and a
+hard-killed node's bag being readable up to its last flush.
+"""
+
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+
+from uvms_sim_ros.bag import compare, replay, resim
+from uvms_sim_ros.bag import open_bag
+from uvms_sim_ros.bag.reader import RawMessage
+
+REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'
+DOMAIN = 94          # this file's DDS domain (the suite's default is 42, test_ros_process 77)
+WAIT = 30.0
+
+#: replay into a live node: commands that reach the node one control period (10 ms) later
+#: than in the recording (DDS latency under load) shift the response by up to ~5 mm / 20 mrad
+#: (measured: 4.4 mm ee, 15 mrad joints for one late command). Exact (0) when none is late.
+REPLAY_TOL = ['ee_position=0.03', 'position=0.02', 'attitude=0.02', 'joint_angles=0.06']
+#: a 10 % heavier hull (m_v 53.97 -> 60 kg) moves everything by 2-10 times REPLAY_TOL
+CHANGED = 'm_v=60'
+
+
+def _env():
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    return env
+
+
+def _script(name):
+    local = Path(sys.executable).parent / name
+    found = str(local) if local.exists() else shutil.which(name)
+    assert found, f'console script {name!r} not installed: run scripts/setup_env.sh'
+    return found
+
+
+def _wait(cond, what, timeout=WAIT):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+
+def test_reference_bag_is_a_node_recording():
+    """The shipped bag has commands on every input and the exact-reproduction records."""
+    bag = open_bag(REFERENCE)
+    assert bag.namespace == '/uvms' and bag.run_info.source == 'node'
+    for name in ('cmd/wrench', 'cmd/motor_torque', 'cmd/current', 'odom', 'joint_states',
+                 'end_effector/pose', '/clock', 'applied_input'):
+        assert len(bag.get(name)) > 20, name
+    u = bag.applied_input['u']
+    assert np.all(np.ptp(u[:, [0, 2, 5, 6, 7, 8, 9]], axis=0) > 0)     # every input moved
+    assert bag.odom.t[-1] == pytest.approx(3.0)
+
+
+def test_reference_bag_resimulates_exactly(capsys):
+    """uvms_bag_resim rebuilds the model and reproduces every recorded output (1e-9)."""
+    result = resim.resimulate(open_bag(REFERENCE))
+    assert result.max_scaled <= 1e-9
+    assert {(e.topic, e.field) for e in result.errors} >= {
+        ('odom', 'position'), ('odom', 'quaternion'), ('odom', 'twist'),
+        ('joint_states', 'position'), ('joint_states', 'velocity'), ('joint_states', 'effort'),
+        ('end_effector/pose', 'position'), ('end_effector/pose', 'quaternion')}
+    assert result.steps == 6000
+    assert resim.main([str(REFERENCE), '--check']) == 0
+    assert 'reproduced' in capsys.readouterr().out
+
+
+def test_parameter_change_detected(tmp_path, capsys):
+    """Re-simulated with a heavier hull: resim --check and compare fail; unchanged: both pass."""
+    assert resim.main([str(REFERENCE), '--check', '--set', CHANGED]) == 1
+    assert 'NOT reproduced' in capsys.readouterr().out
+    same, changed = tmp_path / 'same', tmp_path / 'changed'
+    assert resim.main([str(REFERENCE), '--out', str(same)]) == 0
+    assert resim.main([str(REFERENCE), '--set', CHANGED, '--out', str(changed)]) == 0
+    assert compare.main([str(REFERENCE), str(same), '--tol', '1e-12']) == 0
+    capsys.readouterr()
+    tol = sum((['--tol', t] for t in REPLAY_TOL), [])
+    assert compare.main([str(REFERENCE), str(changed), *tol]) == 1
+    out = capsys.readouterr().out
+    assert 'tolerance exceeded: ee_position position attitude joint_angles' in out
+    # the re-simulated bag is itself a complete bag: it re-simulates exactly
+    assert resim.resimulate(open_bag(same)).max_scaled <= 1e-12
+
+
+def test_resim_errors(tmp_path, capsys):
+    """A bag without run_info, or with a bad parameter override, exits 2 with a message."""
+    assert resim.main([str(tmp_path / 'none')]) == 2
+    assert 'no such bag' in capsys.readouterr().err
+    assert resim.main([str(REFERENCE), '--set', 'no_such_param=1']) == 2
+    assert 'no_such_param' in capsys.readouterr().err
+    from uvms_sim_ros.bag import BagRecorder
+    rec = BagRecorder(tmp_path / 'bare', threaded=False)
+    rec.write_clock(0)
+    rec.close()
+    assert resim.main([str(tmp_path / 'bare')]) == 2
+    assert 'run_info' in capsys.readouterr().err
+
+
+def test_replay_wall_schedule():
+    """Wall-clock replay sends at the recorded offsets divided by the rate."""
+    stamps = (2_000_000_000, 2_500_000_000, 4_000_000_000)
+    cmds = [RawMessage('cmd/wrench', 'x', t, b'') for t in stamps]
+    assert replay.wall_schedule(cmds, 1.0) == pytest.approx([0.0, 0.5, 2.0])
+    assert replay.wall_schedule(cmds, 2.0) == pytest.approx([0.0, 0.25, 1.0])
+    with pytest.raises(ValueError, match='rate'):
+        replay.wall_schedule(cmds, 0.0)
+
+
+def test_replay_bad_inputs(tmp_path, capsys):
+    """A missing bag exits 2; a bag without commands exits 1; both say why."""
+    assert replay.main([str(tmp_path / 'none')]) == 2
+    assert 'no such bag' in capsys.readouterr().err
+    from uvms_sim_ros.bag import BagRecorder
+    rec = BagRecorder(tmp_path / 'quiet', threaded=False)
+    rec.write_clock(0)
+    rec.close()
+    assert replay.main([str(tmp_path / 'quiet')]) == 1
+    assert 'no messages on' in capsys.readouterr().err
+    assert replay.main([str(REFERENCE), '--rate', '0']) == 2
+
+
+@pytest.fixture
+def ros_domain():
+    """Give a private rclpy context on this file's domain."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_replay_into_live_node(tmp_path, ros_domain):
+    """uvms_bag_replay --clock drives a fresh node; compare accepts it within REPLAY_TOL."""
+    from uvms_sim_ros.ros.sim_node import UVMSSimNode
+
+    out = tmp_path / 'replayed'
+    sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
+        Parameter('node.record_path', value=str(out)),
+        Parameter('node.duration', value=3.0),
+        Parameter('node.real_time_factor', value=0.5)])   # 20 ms of wall time per tick
+    executor = SingleThreadedExecutor(context=ros_domain)
+    executor.add_node(sim)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    proc = subprocess.Popen([_script('uvms_bag_replay'), str(REFERENCE), '--clock'],
+                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, stdin=subprocess.DEVNULL)
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith('replaying 183 commands'), line + proc.stdout.read()
+        _wait(lambda: sim.count_subscribers('/clock') > 0, 'the replay /clock subscription')
+        sim.start()
+        assert sim.finished.wait(WAIT), 'node.duration not reached'
+        rest, _ = proc.communicate(timeout=WAIT)
+        assert proc.returncode == 0, rest
+        assert 'sent 183 commands' in rest
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+        sim.stop()
+        executor.shutdown(timeout_sec=5.0)
+        spin.join(timeout=5.0)
+        sim.destroy_node()
+    got = open_bag(out)
+    assert len(got.cmd_wrench) == len(open_bag(REFERENCE).cmd_wrench)
+    tol = sum((['--tol', t] for t in REPLAY_TOL), [])
+    assert compare.main([str(REFERENCE), str(out), *tol]) == 0
+    assert resim.resimulate(got).max_scaled <= 1e-9        # and the new recording is exact
+
+
+def test_node_hard_kill_bag_readable(tmp_path, ros_domain):
+    """SIGKILL of a recording uvms_sim: the bag reads back to <= 1 s before the kill."""
+    bag = tmp_path / 'bag'
+    proc = subprocess.Popen([_script('uvms_sim'), '--ros-args', '-r', '__ns:=/uvms',
+                             '-p', f'node.record_path:={bag}'],
+                            env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            stdin=subprocess.DEVNULL)
+    node = rclpy.create_node('hard_kill_watcher', context=ros_domain)
+    last = []
+    node.create_subscription(Clock, '/clock',
+                             lambda m: last.append(m.clock.sec + m.clock.nanosec * 1e-9), 10)
+    executor = SingleThreadedExecutor(context=ros_domain)
+    executor.add_node(node)
+    try:
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline and (not last or last[-1] < 2.0):
+            executor.spin_once(timeout_sec=0.05)
+        assert last and last[-1] >= 2.0, 'no /clock from the node'
+        sim_at_kill = last[-1]
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=WAIT)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+    assert not (bag / 'metadata.yaml').exists()
+    data = open_bag(bag)
+    assert data.recovered and data.run_info is not None
+    t_last = data.odom.t[-1]
+    assert sim_at_kill - 1.0 <= t_last, f'last odom at {t_last} s, killed at {sim_at_kill} s'
+    assert np.all(np.diff(data.clock.t) > 0)
+    result = resim.resimulate(data)                     # what was saved is consistent
+    assert result.max_scaled <= 1e-9

@@ -1,0 +1,362 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``uvms_bag_resim BAG [--out BAG2] [--check] [--tol X] [--set NAME=VALUE ...]``.
+
+Re-runs a recorded run offline and compares it with what was recorded: the model is rebuilt
+from the ``run_info`` parameters, started from the recorded initial state, and stepped with
+the recorded ``dt`` while the ``applied_input`` records set the input from their step on
+(zero-order hold; a record whose source names ``reset`` also resets the state to the initial
+state at that step). At every recorded ``odom``, ``joint_states`` and ``end_effector/pose``
+stamp t_k = t0 + k dt the model outputs are rebuilt and compared field by field.
+
+A stamp can be published twice: at the end of a control period (with the input that was held
+during it) and after a start or reset (with the input just applied). Both candidates are
+computed and each recorded message is compared with the closer one.
+
+Error measure: ``|recorded - resimulated| / max(1, |recorded|)`` per component (absolute
+below 1, relative above; quaternions up to sign); the default tolerance is 1e-9.
+
+Exit status: 0 (and, with ``--check``, every error within the tolerance), 1 with ``--check``
+when an error exceeds it, 2 when the bag cannot be re-simulated.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import sys
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.reader import BagData, open_bag
+from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
+
+__all__ = ['DEFAULT_TOL', 'FieldError', 'ResimResult', 'expected_fields', 'main',
+           'resimulate']
+
+DEFAULT_TOL = 1e-9
+OUTPUT_TOPICS = (tp.ODOM.name, tp.JOINT_STATES.name, tp.EE_POSE.name)
+FIELDS = {tp.ODOM.name: ('position', 'quaternion', 'twist'),
+          tp.JOINT_STATES.name: ('position', 'velocity', 'effort'),
+          tp.EE_POSE.name: ('position', 'quaternion')}
+
+
+@dataclass(frozen=True)
+class FieldError:
+    """Largest error of one field of one topic (see the module docstring for the measure)."""
+
+    topic: str
+    field: str
+    samples: int
+    max_abs: float
+    max_scaled: float
+    t_at: float
+
+
+@dataclass
+class ResimResult:
+    """Outcome of :func:`resimulate`.
+
+    Attributes:
+        errors: per (topic, field) largest errors.
+        steps: physics steps simulated.
+        records: applied_input records used.
+        matched: per topic, the re-simulated fields of every recorded message (bag order).
+
+    """
+
+    errors: list[FieldError]
+    steps: int
+    records: int
+    matched: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+
+    @property
+    def max_scaled(self) -> float:
+        """Largest scaled error over every field."""
+        return max((e.max_scaled for e in self.errors), default=0.0)
+
+
+def expected_fields(out: Any, u: np.ndarray, gear_ratio: float) -> dict[str, dict[str, Any]]:
+    """Message field values the node publishes for model outputs ``out`` under input ``u``.
+
+    Mirrors ``uvms_sim_ros.ros.convert.OutputMessages.fill``: joint_states motor entries are on
+    the link side of the gear (beta / N, beta_dot / N, effort N tau_beta).
+    """
+    n = float(gear_ratio)
+    return {
+        tp.ODOM.name: {'position': out.position, 'quaternion': out.quaternion,
+                       'twist': out.twist},
+        tp.JOINT_STATES.name: {
+            'position': np.concatenate((out.alpha, out.beta / n)),
+            'velocity': np.concatenate((out.alpha_dot, out.beta_dot / n)),
+            'effort': np.concatenate((out.tau_joint, np.asarray(u[6:8]) * n))},
+        tp.EE_POSE.name: {'position': out.ee_position, 'quaternion': out.ee_quaternion},
+    }
+
+
+def _scaled(recorded: np.ndarray, sim: np.ndarray, quaternion: bool) -> np.ndarray:
+    err = np.abs(recorded - sim)
+    if quaternion:
+        err = np.minimum(err, np.abs(recorded + sim))
+    return err / np.maximum(1.0, np.abs(recorded))
+
+
+def _steps_of(stamps: np.ndarray, t0: float, dt: float, path: Path, topic: str) -> np.ndarray:
+    k = np.rint((stamps - t0) / dt).astype(np.int64)
+    off = np.abs(stamps - (t0 + k * dt))
+    if np.any(off > 1e-6 * dt + 2e-9) or np.any(k < 0):
+        i = int(np.argmax(off)) if np.any(off > 1e-6 * dt + 2e-9) else int(np.argmin(k))
+        raise BagError(f'{path}: {topic} stamp {stamps[i]:.9f} s is not on the physics step '
+                       f'grid t0 + k dt (t0 = {t0:g} s, dt = {dt:g} s)', path=path)
+    return k
+
+
+def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any]:
+    from uvms_sim_ros.model import UVMSModel, UVMSParams
+
+    info = bag.require_run_info()
+    try:
+        params = UVMSParams(**info.params)
+        if overrides:
+            params = params.replace(**overrides)
+    except (ConfigError, TypeError) as exc:
+        raise BagError(f'{bag.path}: run_info parameters do not build the model: {exc}',
+                       path=bag.path) from exc
+    return UVMSModel(params), params
+
+
+def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> ResimResult:
+    """Re-simulate ``bag`` (see the module docstring); ``overrides`` change model parameters.
+
+    Raises:
+        BagError: no run_info / applied_input / outputs, stamps off the step grid, bad params.
+        DivergenceError: the re-simulation diverged.
+
+    """
+    info = bag.require_run_info()
+    model, params = _model_for(bag, overrides)
+    dt, t0 = info.dt, info.t0
+    x0 = np.asarray(info.initial_state, dtype=float)
+    if x0.shape != model.initial_state().shape:
+        raise BagError(f'{bag.path}: run_info initial_state has {x0.size} values, the model '
+                       f'state {model.initial_state().size}', path=bag.path)
+    ai = bag.applied_input
+    if np.any(np.abs(ai['dt'] - dt) > 1e-15 * dt):
+        raise BagError(f'{bag.path}: applied_input dt differs from run_info dt = {dt:g} s',
+                       path=bag.path)
+    records: dict[int, list[tuple[np.ndarray, str]]] = {}
+    for step, u, source in zip(ai['step'].tolist(), ai['u'], ai['source']):
+        records.setdefault(int(step), []).append((np.asarray(u, dtype=float), source))
+    present = [name for name in OUTPUT_TOPICS if bag.has(name)]
+    if not present:
+        bag.require(tp.ODOM.name)
+    rec_steps = {name: _steps_of(bag.get(name).stamp, t0, dt, bag.path, name)
+                 for name in present}
+    out_steps = set().union(*(set(s.tolist()) for s in rec_steps.values()))
+    candidates: dict[int, list[tuple[dict[str, dict[str, Any]], np.ndarray]]] = {}
+    x = x0.copy()
+    u = np.zeros(len(tp.INPUT_NAMES_BAG))
+    k = 0
+    for s in sorted(out_steps | set(records)):
+        if s > k:
+            x = model.step_n(x, u, t0 + k * dt, dt, s - k)
+            k = s
+        cands = []
+        if s in out_steps:
+            cands.append((expected_fields(model.outputs(t0 + s * dt, x, u), u, params.N), x))
+        if s in records:
+            for u_rec, source in records[s]:
+                u = u_rec
+                if 'reset' in source.split(','):
+                    x = x0.copy()
+            if s in out_steps:
+                cands.append((expected_fields(model.outputs(t0 + s * dt, x, u), u, params.N),
+                              x))
+        candidates[s] = cands
+    errors: list[FieldError] = []
+    matched: dict[str, dict[str, np.ndarray]] = {}
+    for name in present:
+        series = bag.get(name)
+        steps = rec_steps[name]
+        fields = FIELDS[name]
+        best: dict[str, list[np.ndarray]] = {f: [] for f in fields}
+        scaled: dict[str, list[np.ndarray]] = {f: [] for f in fields}
+        absolute: dict[str, list[np.ndarray]] = {f: [] for f in fields}
+        for i, s in enumerate(steps.tolist()):
+            options = []
+            for cand, _ in candidates[s]:
+                errs = {f: _scaled(series[f][i], np.asarray(cand[name][f]), f == 'quaternion')
+                        for f in fields}
+                options.append((max(float(e.max()) for e in errs.values()), errs, cand))
+            _, errs, cand = min(options, key=lambda o: o[0])
+            for f in fields:
+                best[f].append(np.asarray(cand[name][f], dtype=float))
+                scaled[f].append(errs[f])
+                absolute[f].append(errs[f] * np.maximum(1.0, np.abs(series[f][i])))
+        matched[name] = {f: np.array(v) for f, v in best.items()}
+        for f in fields:
+            sc = np.array(scaled[f]).max(axis=1)
+            ab = np.array(absolute[f]).max(axis=1)
+            j = int(np.argmax(sc))
+            errors.append(FieldError(name, f, len(steps), float(ab.max()), float(sc[j]),
+                                     float(series.stamp[j])))
+    return ResimResult(errors=errors, steps=k, records=len(ai), matched=matched)
+
+
+def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[str],
+                    storage: str = 'mcap') -> Path:
+    """Write a bag with the re-simulated outputs at the recorded stamps.
+
+    Besides the outputs it copies ``/clock``, the commands, ``applied_input`` and
+    ``run_info`` (source ``resim``), so the result is a complete bag for every tool.
+    """
+    from uvms_sim_ros.bag.writer import BagRecorder
+    from uvms_sim_ros.ros.convert import OutputMessages
+
+    info = bag.require_run_info()
+    node_cfg = dict(info.extra.get('node', {})) if isinstance(info.extra, Mapping) else {}
+    msgs = OutputMessages(str(node_cfg.get('world_frame', 'world')),
+                          str(node_cfg.get('base_frame_id', 'base_link')),
+                          float(info.params.get('N', 1.0)))
+    store = tp.typestore()
+    rec = BagRecorder(out, storage, namespace=bag.namespace, threaded=False)
+    try:
+        import dataclasses
+        rec.write_run_info(dataclasses.replace(info, source='resim'))
+        if bag.has(tp.CLOCK.name):
+            for t_ns in bag.clock.t_ns.tolist():
+                rec.write_clock(t_ns)
+        ai = bag.applied_input
+        for i, t_ns in enumerate(ai.t_ns.tolist()):
+            rec.write_applied_input(t_ns, int(ai['step'][i]), float(ai['dt'][i]), ai['u'][i],
+                                    ai['source'][i])
+        for name in (tp.CMD_WRENCH.name, tp.CMD_MOTOR_TORQUE.name, tp.CMD_CURRENT.name):
+            if bag.has(name):
+                _copy_commands(rec, bag, name, store)
+        targets = {tp.ODOM.name: msgs.odom, tp.JOINT_STATES.name: msgs.joint_states,
+                   tp.EE_POSE.name: msgs.ee_pose}
+        for name, fields in result.matched.items():
+            series = bag.get(name)
+            msg = targets[name]
+            for i, t_ns in enumerate(series.t_ns.tolist()):
+                sec, nsec = divmod(int(round(series.stamp[i] * 1e9)), 1_000_000_000)
+                msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
+                _fill(name, msg, {f: v[i] for f, v in fields.items()})
+                rec.write(name, msg, t_ns)
+    finally:
+        rec.close()
+    return Path(out)
+
+
+def _fill(name: str, msg: Any, values: Mapping[str, np.ndarray]) -> None:
+    if name == tp.JOINT_STATES.name:
+        msg.position = values['position'].tolist()
+        msg.velocity = values['velocity'].tolist()
+        msg.effort = values['effort'].tolist()
+        return
+    pose = msg.pose.pose if name == tp.ODOM.name else msg.pose
+    pose.position.x, pose.position.y, pose.position.z = values['position'].tolist()
+    o = pose.orientation
+    o.x, o.y, o.z, o.w = values['quaternion'].tolist()
+    if name == tp.ODOM.name:
+        tw = msg.twist.twist
+        (tw.linear.x, tw.linear.y, tw.linear.z,
+         tw.angular.x, tw.angular.y, tw.angular.z) = values['twist'].tolist()
+
+
+def _copy_commands(rec: Any, bag: BagData, name: str, store: Any) -> None:
+    series = bag.get(name)
+    types = store.types
+    time_cls = types['builtin_interfaces/msg/Time']
+    for i, t_ns in enumerate(series.t_ns.tolist()):
+        if name == tp.CMD_MOTOR_TORQUE.name:
+            layout = types['std_msgs/msg/MultiArrayLayout'](dim=[], data_offset=0)
+            msg = types['std_msgs/msg/Float64MultiArray'](
+                layout=layout, data=np.asarray(series['data'][i], dtype=np.float64))
+        else:
+            sec, nsec = divmod(int(round(series.stamp[i] * 1e9)), 1_000_000_000)
+            header = types['std_msgs/msg/Header'](stamp=time_cls(sec=sec, nanosec=nsec),
+                                                  frame_id='')
+            vec = types['geometry_msgs/msg/Vector3']
+            if name == tp.CMD_WRENCH.name:
+                w = series['wrench'][i].tolist()
+                msg = types['geometry_msgs/msg/WrenchStamped'](
+                    header=header, wrench=types['geometry_msgs/msg/Wrench'](
+                        force=vec(x=w[0], y=w[1], z=w[2]), torque=vec(x=w[3], y=w[4], z=w[5])))
+            else:
+                v = series['vector'][i].tolist()
+                msg = types['geometry_msgs/msg/Vector3Stamped'](
+                    header=header, vector=vec(x=v[0], y=v[1], z=v[2]))
+        rec.write(name, msg, t_ns)
+
+
+def _parse_set(items: Sequence[str] | None) -> dict[str, Any]:
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items or ():
+        name, sep, value = item.partition('=')
+        if not sep or not name:
+            raise ValueError(f'--set {item!r}: expected NAME=VALUE (a model parameter)')
+        out[name.strip()] = yaml.safe_load(value)
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point (see the module docstring)."""
+    parser = argparse.ArgumentParser(
+        prog='uvms_bag_resim',
+        description='Re-simulate a recorded uvms run offline and compare with the recording.')
+    parser.add_argument('bag', help='bag directory or .mcap/.db3 file (with run_info and '
+                                    'applied_input records)')
+    parser.add_argument('--out', metavar='BAG2', help='write the re-simulated outputs to a new '
+                                                      'bag (for uvms_bag_compare)')
+    parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
+                        help='storage of --out (default mcap)')
+    parser.add_argument('--check', action='store_true',
+                        help='exit 1 when an error exceeds --tol')
+    parser.add_argument('--tol', type=float, default=DEFAULT_TOL,
+                        help=f'tolerance of the scaled error (default {DEFAULT_TOL:g})')
+    parser.add_argument('--set', action='append', metavar='NAME=VALUE',
+                        help='override a model parameter (YAML value), e.g. --set k_l=0.03')
+    parser.add_argument('--namespace', help='namespace of the bag (default: from the bag)')
+    args = parser.parse_args(argv)
+    try:
+        overrides = _parse_set(args.set)
+        bag = open_bag(args.bag, namespace=args.namespace)
+        result = resimulate(bag, overrides)
+        if args.out:
+            write_resim_bag(bag, result, args.out, args.storage)
+    except (BagError, ValueError, DivergenceError) as exc:
+        print(f'uvms_bag_resim: error: {exc}', file=sys.stderr)
+        return 2
+    info = bag.require_run_info()
+    dropped = bag.custom_data.get('uvms_sim_ros.dropped_messages', '0')
+    print(f'{args.bag}: {result.steps} steps of dt = {info.dt:g} s from t0 = {info.t0:g} s, '
+          f'{result.records} input records, parameters of run_info '
+          f'(uvms_sim_ros {info.version}, source {info.source})'
+          + (f', overrides {overrides}' if overrides else ''))
+    if dropped not in ('0', ''):
+        print(f'warning: the recorder dropped {dropped} messages: exact reproduction is not '
+              'expected')
+    if bag.recovered:
+        print('note: unfinalized bag, read up to its last flush')
+    print(f'{"topic":20} {"field":11} {"samples":>7} {"max |error|":>12} {"scaled":>10} '
+          f'{"at t (s)":>10}')
+    for e in result.errors:
+        print(f'{e.topic:20} {e.field:11} {e.samples:7d} {e.max_abs:12.3e} '
+              f'{e.max_scaled:10.3e} {e.t_at:10.4f}')
+    ok = result.max_scaled <= args.tol
+    print(f'max scaled error {result.max_scaled:.3e} (tolerance {args.tol:g}): '
+          + ('reproduced' if ok else 'NOT reproduced'))
+    if args.out:
+        print(f're-simulated bag: {args.out}')
+    return 1 if args.check and not ok else 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
