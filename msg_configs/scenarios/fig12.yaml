@@ -23,6 +23,13 @@ variants:
   - {name: k_m=0, label: "no coupling", overrides: {k_m: 0.0}}
   - {name: k_m=0.1, label: "k_m = 0.1", overrides: {k_m: 0.1}}
 plot:
-  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, x_eb, y_eb, z_eb]
 check:
-  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_e, z_e], others: [y_e]}
+  # The k_m spring acts in the vehicle's pitch plane (x_v-z_v): the EE difference is in the
+  # body-frame x and z of the EE (x_eb, z_eb), while the vehicle's own position differs by
+  # < 1 mm. In WORLD coordinates the yaw torque (3.4 turns in 60 s) rotates that difference
+  # into x_e and y_e alike, so "mainly x_e and z_e" holds in the vehicle frame only.
+  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_e, z_e, y_e], others: [x, y, z],
+     min_rms: 1.0e-2}
+  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_eb, z_eb], others: [y_eb, x, y, z],
+     min_rms: 1.0e-2}

@@ -20,5 +20,7 @@ plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
   - {name: stat_order, stat: max, quantities: [theta], order: [hydro_on, hydro_off]}
-  - {name: stat_order, stat: ptp, quantities: [x_e, z_e], order: [hydro_on, hydro_off]}
+  # x_e is the first-order EE effect of pitch (0.525 m lever); z_e is second order and mixed
+  # with the vehicle's heave, so it is reported, not checked
+  - {name: stat_order, stat: ptp, quantities: [x_e], order: [hydro_on, hydro_off]}
   - {name: no_decay, variant: hydro_off, quantity: theta, min_ratio: 0.9}

@@ -19,9 +19,10 @@ variants:
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
-  - {name: stays, variants: [hydro_off], quantities: [y_e, x_e], tol: 1.0e-12}
+  - {name: stays, variants: [hydro_off], quantities: [y_e, y], tol: 0.0}
   - {name: stat_order, stat: change, quantities: [z_e], order: [hydro_on, hydro_off],
      min_ratio: 5.0}
   - {name: changes, variants: [hydro_on], quantities: [y_e], min_change: 1.0e-4}
-  - {name: viv_oscillation, variants: [hydro_on], quantity: y_e}
+  - {name: viv_oscillation, variants: [hydro_on], quantity: y}
+  - {name: transmitted, variants: [hydro_on], quantity: y_e, leader: y, min_ratio: 1.0}
   - {name: terminal_speed, variant: hydro_on, axis: w, force: 1.0, rtol: 0.01}

@@ -23,5 +23,5 @@ check:
   - {name: stat_order, stat: max, quantities: [theta], order: [hydro_on, hydro_off]}
   - {name: stat_order, stat: change, quantities: [z], order: [hydro_on, hydro_off],
      min_ratio: 5.0}
-  - {name: stays, variants: [hydro_off], quantities: [y_e], tol: 1.0e-12}
+  - {name: stays, variants: [hydro_off], quantities: [y_e, y], tol: 0.0}
   - {name: changes, variants: [hydro_on], quantities: [y_e], min_change: 1.0e-4}

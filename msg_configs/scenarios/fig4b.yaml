@@ -6,8 +6,7 @@
 # and the gear only changes the torque amplification and the reflected rotor inertia N^2 J_a.
 # Then the claim holds. The hidden variants *_shaft keep c_beta = 0.02 on the motor shaft,
 # reflected as N^2 c_beta (2 N m s/rad at N = 10): the drive is then damped so hard that the
-# transmitted torque DROPS from N = 1 to N = 10 (checked below, reported in docs/SCENARIOS.md);
-# *_paper uses the paper's literal eq 16 gearing (-tau on the motor row, no 1/N).
+# transmitted torque DROPS from N = 1 to N = 10 (checked below, reported in docs/SCENARIOS.md).
 name: fig4b
 figure: 4b
 title: "Fig. 4b: fixed base, torsional joints k_l = 0.6 N m/rad, gear ratio N = 1, 10, 50"
@@ -32,10 +31,6 @@ variants:
   - {name: N=50, label: "N = 50", overrides: {N: 50.0, c_beta: [8.0e-6, 8.0e-6]}}
   - {name: N=1_shaft, label: "N = 1, c_beta on the shaft", plot: false, overrides: {N: 1.0}}
   - {name: N=10_shaft, label: "N = 10, c_beta on the shaft", plot: false, overrides: {N: 10.0}}
-  - {name: N=1_paper, label: "N = 1, paper gearing", plot: false,
-     overrides: {N: 1.0, gear: paper, c_beta: [0.02, 0.02]}}
-  - {name: N=10_paper, label: "N = 10, paper gearing", plot: false,
-     overrides: {N: 10.0, gear: paper, c_beta: [2.0e-4, 2.0e-4]}}
 plot:
   quantities: [x_e, z_e, tau_joint1, tau_joint2]
 check:

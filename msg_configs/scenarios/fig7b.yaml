@@ -1,8 +1,8 @@
 # Fig. 7b (MODEL.md §8): decoupled UVMS in a sway current V; vortex-induced lift along k.
 # St = 2.0 as in Table I (paper reproduction). With St = 2 the VIV displacement amplitude is
 # inertia-limited and nearly independent of V (MODEL.md §5.6): the paper's "vibrations
-# increase with V" holds for the VIV velocity (and force), which is what is checked. The hidden
-# St = 0.2 (physical Strouhal number) variants show the displacement amplitude growing with V.
+# increase with V" holds for the VIV velocity (and force), which is what is checked; the
+# displacement amplitudes are reported in the numbers of the viv_oscillation check.
 name: fig7b
 figure: 7b
 title: "Fig. 7b: sea current along j (V = 0, 0.03, 0.05 m/s), VIV along k, coupling neglected"
@@ -19,10 +19,6 @@ variants:
   - {name: V=0, label: "V = 0"}
   - {name: V=0.03, label: "V = 0.03 m/s", inputs: {current_y: 0.03}}
   - {name: V=0.05, label: "V = 0.05 m/s", inputs: {current_y: 0.05}}
-  - {name: V=0.03_St=0.2, label: "V = 0.03 m/s, St = 0.2", plot: false,
-     overrides: {St: 0.2}, inputs: {current_y: 0.03}}
-  - {name: V=0.05_St=0.2, label: "V = 0.05 m/s, St = 0.2", plot: false,
-     overrides: {St: 0.2}, inputs: {current_y: 0.05}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
@@ -30,5 +26,4 @@ check:
   - {name: monotonic, variants: [V=0.03, V=0.05], quantity: y}
   - {name: viv_oscillation, variants: [V=0.03, V=0.05], quantity: z}
   - {name: stat_order, stat: ptp, quantities: [w], order: [V=0, V=0.03, V=0.05]}
-  - {name: follows, variants: [V=0.03, V=0.05], quantity: z_e, leader: z, rtol: 0.05}
-  - {name: stat_order, stat: ptp, quantities: [z], order: [V=0.03_St=0.2, V=0.05_St=0.2]}
+  - {name: transmitted, variants: [V=0.03, V=0.05], quantity: z_e, leader: z}

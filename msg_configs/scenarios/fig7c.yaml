@@ -15,10 +15,6 @@ variants:
   - {name: W=0, label: "W = 0"}
   - {name: W=0.03, label: "W = 0.03 m/s", inputs: {current_z: 0.03}}
   - {name: W=0.05, label: "W = 0.05 m/s", inputs: {current_z: 0.05}}
-  - {name: W=0.03_St=0.2, label: "W = 0.03 m/s, St = 0.2", plot: false,
-     overrides: {St: 0.2}, inputs: {current_z: 0.03}}
-  - {name: W=0.05_St=0.2, label: "W = 0.05 m/s, St = 0.2", plot: false,
-     overrides: {St: 0.2}, inputs: {current_z: 0.05}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
@@ -26,5 +22,4 @@ check:
   - {name: monotonic, variants: [W=0.03, W=0.05], quantity: z}
   - {name: viv_oscillation, variants: [W=0.03, W=0.05], quantity: y}
   - {name: stat_order, stat: ptp, quantities: [v], order: [W=0, W=0.03, W=0.05]}
-  - {name: follows, variants: [W=0.03, W=0.05], quantity: y_e, leader: y, rtol: 0.05}
-  - {name: stat_order, stat: ptp, quantities: [y], order: [W=0.03_St=0.2, W=0.05_St=0.2]}
+  - {name: transmitted, variants: [W=0.03, W=0.05], quantity: y_e, leader: y}

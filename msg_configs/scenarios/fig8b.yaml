@@ -19,4 +19,4 @@ check:
   - {name: monotonic, variants: [base], quantity: y}
   - {name: viv_oscillation, variants: [base], quantity: z}
   - {name: follows, variants: [base], quantity: y_e, leader: y, rtol: 0.01}
-  - {name: follows, variants: [base], quantity: z_e, leader: z, rtol: 0.05}
+  - {name: transmitted, variants: [base], quantity: z_e, leader: z, min_ratio: 0.5}

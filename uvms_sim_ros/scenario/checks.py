@@ -46,7 +46,7 @@ class CheckDef:
     def validate(self, params: Mapping, variant_names: Sequence[str]) -> None:
         """Raise ConfigError (with ``.key``) for unknown/missing parameters or variants."""
         sig = inspect.signature(self.fn)
-        accepted = [p for p in list(sig.parameters)[1:]]
+        accepted = list(sig.parameters)[1:]
         for key in params:
             if key not in accepted:
                 exc = ConfigError(f'unknown parameter {key!r}; expected {accepted}')
@@ -135,7 +135,7 @@ STATS = ('rms', 'max_abs', 'max', 'min', 'ptp', 'final', 'change', 'mean_tail', 
 
 
 def _ordered(values: Sequence[float], min_ratio: float) -> bool:
-    """True if values strictly increase and each is >= min_ratio x the previous."""
+    """Return True if values strictly increase, each >= min_ratio x the previous."""
     ok = True
     for a, b in zip(values[:-1], values[1:]):
         ok = ok and b > a and (a <= 0.0 or b >= min_ratio * a)
@@ -261,7 +261,7 @@ def monotonic(run, variants: list, quantity: str, increasing: bool = True,
 @register('variants')
 def approaches(run, variants: list, quantity: str, channel: str,
                min_fraction: float = 0.5, overshoot: float = 1e-3) -> CheckResult:
-    """q rises monotonically towards the input ``channel`` value V and ends above fraction V."""
+    """Check that q rises monotonically towards the input ``channel`` value V (>= fraction V)."""
     numbers = {}
     passed = True
     for v in _as_list(variants):
@@ -298,8 +298,11 @@ def terminal_speed_value(params, axis: str, force: float) -> float:
 @register('variant')
 def terminal_speed(run, variant: str, axis: str, force: float, rtol: float = 0.02,
                    window: float = 5.0) -> CheckResult:
-    """The body speed ``axis`` (u, v or w) averaged over the last ``window`` s is the speed
-    where hull drag balances ``force`` (within rtol)."""
+    """Check the terminal speed: hull drag balances ``force``.
+
+    The body speed ``axis`` (u, v or w) averaged over the last ``window`` s is within rtol of
+    :func:`terminal_speed_value`.
+    """
     res = run[variant]
     pred = terminal_speed_value(res.params, axis, force)
     y = res[axis][res.t >= res.t[-1] - window]
@@ -313,7 +316,7 @@ def terminal_speed(run, variant: str, axis: str, force: float, rtol: float = 0.0
 
 @register('variants')
 def follows(run, variants: list, quantity: str, leader: str, rtol: float = 0.05) -> CheckResult:
-    """The change of ``quantity`` tracks the change of ``leader``.
+    """Check that the change of ``quantity`` tracks the change of ``leader``.
 
     max_t |(q - q0) - (l - l0)| <= rtol x max_t |l - l0|, and the leader moves at all.
     """
@@ -342,7 +345,7 @@ def _detrend(t: np.ndarray, y: np.ndarray, deg: int = 3) -> np.ndarray:
 
 
 def oscillation_half_cycles(t: np.ndarray, y: np.ndarray) -> int:
-    """Number of sign changes of the velocity of ``y`` (extrema count) after detrending."""
+    """Count the sign changes of the velocity of detrended ``y`` (its extrema)."""
     yd = _detrend(t, y)
     dy = np.diff(yd)
     s = np.sign(dy[np.abs(dy) > 1e-15 * max(1.0, float(np.max(np.abs(yd))))])
@@ -365,6 +368,7 @@ def viv_oscillation(run, variants: list, quantity: str, rtol: float = 0.15) -> C
         err = abs(measured - predicted) / max(predicted, 1e-12)
         numbers[f'extrema[{v}]'] = measured
         numbers[f'phase/pi[{v}]'] = predicted
+        numbers[f'ptp_detrended({quantity})[{v}]'] = float(np.ptp(_detrend(res.t, res[quantity])))
         passed = passed and predicted >= 4.0 and err <= rtol
     return CheckResult('viv_oscillation', passed, numbers,
                        f'{quantity} extrema vs VIV phase advance/pi: '
@@ -373,10 +377,35 @@ def viv_oscillation(run, variants: list, quantity: str, rtol: float = 0.15) -> C
                                    for v in _as_list(variants)))
 
 
+@register('variants')
+def transmitted(run, variants: list, quantity: str, leader: str,
+                min_ratio: float = 0.5) -> CheckResult:
+    """Check that the oscillation of ``leader`` reaches ``quantity``.
+
+    Detrended peak-to-peak of quantity >= min_ratio x that of leader, and the leader
+    oscillates at all (> 1e-6).
+    """
+    numbers = {}
+    passed = True
+    for v in _as_list(variants):
+        res = run[v]
+        a = float(np.ptp(_detrend(res.t, res[leader])))
+        b = float(np.ptp(_detrend(res.t, res[quantity])))
+        numbers[f'ptp_detrended({leader})[{v}]'] = a
+        numbers[f'ptp_detrended({quantity})[{v}]'] = b
+        passed = passed and a > 1e-6 and b >= min_ratio * a
+    return CheckResult('transmitted', passed, numbers,
+                       f'oscillation of {leader} transmitted to {quantity} (detrended '
+                       f'peak-to-peak): ' + ', '.join(
+                           f'{v} {_fmt(numbers[f"ptp_detrended({leader})[{v}]"])} -> '
+                           f'{_fmt(numbers[f"ptp_detrended({quantity})[{v}]"])} m'
+                           for v in _as_list(variants)))
+
+
 @register('variant')
 def static_angle(run, variant: str, quantity: str, torque: float, rtol: float = 0.1,
                  decay: bool = True) -> CheckResult:
-    """The angle oscillates about asin(torque / (B z_b)) (hull righting moment, MODEL.md §5.1).
+    """Check the angle oscillates about asin(torque / (B z_b)) (righting moment, MODEL.md §5.1).
 
     The mean over the last quarter is within rtol of it; if ``decay``, the peak-to-peak of
     the last quarter is smaller than that of the first quarter.
@@ -442,7 +471,7 @@ def no_decay(run, variant: str, quantity: str, min_ratio: float = 0.9) -> CheckR
 @register('a', 'b')
 def differ_mainly_in(run, a: str, b: str, main: list, others: list,
                      min_rms: float = 1e-4) -> CheckResult:
-    """The runs differ (RMS > min_rms), and each ``main`` quantity differs more than any other."""
+    """Check the runs differ (RMS > min_rms), each ``main`` quantity more than any other."""
     ra, rb = run[a], run[b]
     rms = {q: rms_deviation(ra, rb, [q]) for q in list(main) + list(others)}
     numbers = {f'rms_diff({q})': x for q, x in rms.items()}

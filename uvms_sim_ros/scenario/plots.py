@@ -42,8 +42,8 @@ def plot_run(run, path: Path) -> Path:
     shown = [r for r in run.results.values() if r.plot]
     for ax, (kind, what) in zip(axes.flat, panels):
         for i, res in enumerate(shown):
-            style = dict(linestyle=STYLES[i % len(STYLES)], color=COLORS[i % len(COLORS)],
-                         linewidth=1.4, label=res.label)
+            style = {'linestyle': STYLES[i % len(STYLES)], 'color': COLORS[i % len(COLORS)],
+                     'linewidth': 1.4, 'label': res.label}
             if kind == 'q':
                 ax.plot(res.t, res[what], **style)
             else:
@@ -61,10 +61,12 @@ def plot_run(run, path: Path) -> Path:
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc='upper center', ncol=min(len(labels), 6), frameon=False,
-               bbox_to_anchor=(0.5, 1.0))
-    fig.suptitle(sc.title, y=1.0 + 0.04 / rows + 0.02, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.94 if rows > 1 else 0.88))
+    height = fig.get_figheight()
+    top = 1.0 - 0.7 / height           # fixed 0.7 in band for the title and the legend
+    fig.suptitle(sc.title, y=1.0 - 0.08 / height, va='top', fontsize=11)
+    fig.legend(handles, labels, loc='upper center', ncol=min(len(labels), 4), frameon=False,
+               bbox_to_anchor=(0.5, 1.0 - 0.32 / height), fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, top))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches='tight')

@@ -203,29 +203,29 @@ class Table(Profile):
         if isinstance(pts, (str, bytes)) or not hasattr(pts, '__len__') or len(pts) == 0:
             raise ConfigError(
                 f"table profile: 'points' must be a non-empty list of [t, value] pairs, "
-                f"got {pts!r}")
+                f'got {pts!r}')
         clean = []
         for i, pair in enumerate(pts):
             if isinstance(pair, (str, bytes)) or not hasattr(pair, '__len__') or len(pair) != 2:
                 raise ConfigError(
-                    f"table profile: points[{i}] must be a [t, value] pair, got {pair!r}")
+                    f'table profile: points[{i}] must be a [t, value] pair, got {pair!r}')
             clean.append((_finite(f'points[{i}][0]', pair[0], self.kind),
                           _finite(f'points[{i}][1]', pair[1], self.kind)))
         for i in range(1, len(clean)):
             if not clean[i][0] > clean[i - 1][0]:
                 raise ConfigError(
-                    f"table profile: times must be strictly increasing, points[{i}] has "
-                    f"t = {clean[i][0]} s after t = {clean[i - 1][0]} s")
+                    f'table profile: times must be strictly increasing, points[{i}] has '
+                    f't = {clean[i][0]} s after t = {clean[i - 1][0]} s')
         object.__setattr__(self, 'points', tuple(clean))
 
     @property
     def times(self) -> np.ndarray:
-        """Knot times (s)."""
+        """Return the knot times, in s."""
         return np.array([p[0] for p in self.points])
 
     @property
     def values(self) -> np.ndarray:
-        """Knot values."""
+        """Return the knot values."""
         return np.array([p[1] for p in self.points])
 
     def value(self, t: TimeLike) -> TimeLike:
@@ -274,22 +274,22 @@ def profile_from_mapping(spec: Any) -> Profile:
     if not isinstance(spec, Mapping):
         raise ConfigError(
             f"input profile must be a number or a mapping with 'type' in "
-            f"{sorted(PROFILE_TYPES)}, got {spec!r}")
+            f'{sorted(PROFILE_TYPES)}, got {spec!r}')
     if 'type' not in spec:
         raise ConfigError(
             f"input profile mapping needs 'type', one of {sorted(PROFILE_TYPES)}; got keys "
-            f"{sorted(map(str, spec))}")
+            f'{sorted(map(str, spec))}')
     kind = spec['type']
     if kind not in PROFILE_TYPES:
         raise ConfigError(
-            f"input profile type {kind!r} unknown; expected one of {sorted(PROFILE_TYPES)}")
+            f'input profile type {kind!r} unknown; expected one of {sorted(PROFILE_TYPES)}')
     cls, keys, required = PROFILE_TYPES[kind]
     unknown = [k for k in spec if k != 'type' and k not in keys]
     if unknown:
         raise ConfigError(
-            f"{kind} profile: unknown key {unknown[0]!r}; expected keys {sorted(keys)}")
+            f'{kind} profile: unknown key {unknown[0]!r}; expected keys {sorted(keys)}')
     missing = [k for k in required if k not in spec]
     if missing:
-        raise ConfigError(f"{kind} profile: missing key {missing[0]!r} (needs {list(required)})")
+        raise ConfigError(f'{kind} profile: missing key {missing[0]!r} (needs {list(required)})')
     kwargs = {keys[k]: v for k, v in spec.items() if k != 'type'}
     return cls(**kwargs)

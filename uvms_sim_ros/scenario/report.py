@@ -22,7 +22,7 @@ class ScenarioOutcome:
 
     @property
     def passed(self) -> bool:
-        """True if every check passed (a scenario without checks passes)."""
+        """Return whether every check passed; a scenario without checks passes."""
         return all(c.passed for c in self.checks)
 
 
@@ -39,7 +39,7 @@ def write_report(outcomes: Sequence[ScenarioOutcome], path: Path) -> Path:
     n_pass = sum(o.passed for o in outcomes)
     lines = ['# uvms_sim_ros: paper figures reproduced', '',
              'Shah, Karkoub, Kerimoglu & Wang, *Robotica* 2021, Section 3; model and settings: '
-             'MODEL.md §8. Each check is the figure\'s claim as a property of the simulated '
+             "MODEL.md §8. Each check is the figure's claim as a property of the simulated "
              'outputs.', '',
              f'**{n_pass} of {len(outcomes)} figures pass their checks.**', '',
              '| Figure | Scenario | Duration (s) | Checks | Result | Wall time (s) |',
@@ -64,7 +64,7 @@ def write_report(outcomes: Sequence[ScenarioOutcome], path: Path) -> Path:
                 lines.append(f'  - numbers: {nums}')
         if not o.checks:
             lines.append('- no check')
-        lines += ['', 'CSV: ' + ', '.join(f'[{Path(p).name}]({os.path.relpath(p, root)})'
-                                         for p in o.csvs), '']
+        csv_links = ', '.join(f'[{Path(p).name}]({os.path.relpath(p, root)})' for p in o.csvs)
+        lines += ['', 'CSV: ' + csv_links, '']
     path.write_text('\n'.join(lines) + '\n', encoding='utf-8')
     return path

@@ -13,7 +13,8 @@ import numpy as np
 from uvms_sim_ros.errors import ConfigError
 
 #: columns computed from the sampled outputs and the parameters (not in OUTPUT_COLUMNS)
-DERIVED = ('delta1', 'delta2', 'delta1_dot', 'delta2_dot', 'gamma1', 'gamma2')
+DERIVED = ('delta1', 'delta2', 'delta1_dot', 'delta2_dot', 'gamma1', 'gamma2',
+           'x_eb', 'y_eb', 'z_eb')
 
 
 @dataclass(frozen=True)
@@ -47,12 +48,29 @@ class VariantResult:
         raise ConfigError(f'result column {column!r} unknown; expected one of '
                           f'{list(self.columns) + list(DERIVED)}')
 
+    def ee_body(self) -> np.ndarray:
+        """End effector relative to O_v in body coordinates, R^T (p_e - p), shape (n, 3) (m)."""
+        qx, qy, qz, qw = (self[c] for c in ('qx', 'qy', 'qz', 'qw'))
+        d = np.stack([self['x_e'] - self['x'], self['y_e'] - self['y'],
+                      self['z_e'] - self['z']], axis=1)
+        # rows of R (world <- body) from the unit quaternion (x, y, z, w)
+        r = np.empty((len(qw), 3, 3))
+        r[:, 0] = np.stack([1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qz * qw),
+                            2 * (qx * qz + qy * qw)], axis=1)
+        r[:, 1] = np.stack([2 * (qx * qy + qz * qw), 1 - 2 * (qx**2 + qz**2),
+                            2 * (qy * qz - qx * qw)], axis=1)
+        r[:, 2] = np.stack([2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw),
+                            1 - 2 * (qx**2 + qy**2)], axis=1)
+        return np.einsum('nji,nj->ni', r, d)
+
     def _derived(self, column: str) -> np.ndarray:
         """Joint deflection delta_n = beta_n/N - alpha_n, its rate, and the spring torque Gamma.
 
         Gamma_n (MODEL.md §4): hysteretic sigma K delta + (1 - sigma) K z_h with
         K = k_l (1 + kappa delta^2); torsional k_l delta; rigid 0.
         """
+        if column in ('x_eb', 'y_eb', 'z_eb'):
+            return self.ee_body()[:, 'xyz'.index(column[0])]
         n = column[-1]
         p = self.params
         if column.startswith('delta') and column.endswith('_dot'):

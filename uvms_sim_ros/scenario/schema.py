@@ -34,7 +34,7 @@ from typing import Any, Callable, Mapping, Optional
 
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.yaml_io import where
-from uvms_sim_ros.scenario.profiles import Profile, profile_from_mapping, ZERO
+from uvms_sim_ros.scenario.profiles import profile_from_mapping, ZERO
 
 #: The 11 model inputs (uvms_sim_ros.model.INPUT_NAMES; repeated here only as a fallback
 #: for documentation, the loader uses the model's tuple).
@@ -59,6 +59,7 @@ QUANTITIES = {
     'x': ('x', 'm'), 'y': ('y', 'm'), 'z': ('z', 'm'),
     'phi': (r'$\phi$', 'rad'), 'theta': (r'$\theta$', 'rad'), 'psi': (r'$\psi$', 'rad'),
     'x_e': ('$x_e$', 'm'), 'y_e': ('$y_e$', 'm'), 'z_e': ('$z_e$', 'm'),
+    'x_eb': ('$x_e^b$', 'm'), 'y_eb': ('$y_e^b$', 'm'), 'z_eb': ('$z_e^b$', 'm'),
     'u': ('u', 'm/s'), 'v': ('v', 'm/s'), 'w': ('w', 'm/s'),
     'p': ('p', 'rad/s'), 'q': ('q', 'rad/s'), 'r': ('r', 'rad/s'),
     'alpha1': (r'$\alpha_1$', 'rad'), 'alpha2': (r'$\alpha_2$', 'rad'),
@@ -292,7 +293,7 @@ def _checks(raw: Any, source: str, variant_names: tuple, registry: Mapping) -> t
     out = []
     for item in items:
         if not isinstance(item, Mapping) or 'name' not in item:
-            raise ConfigError(f'{source}: check: expected a mapping with \'name\' (one of '
+            raise ConfigError(f"{source}: check: expected a mapping with 'name' (one of "
                               f'{sorted(registry)}), got {item!r}')
         name = item['name']
         if name not in registry:
