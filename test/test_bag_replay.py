@@ -28,7 +28,9 @@ from uvms_sim_ros.bag import open_bag
 from uvms_sim_ros.bag.reader import RawMessage
 
 REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'
-DOMAIN = 94          # this file's DDS domain (the suite's default is 42, test_ros_process 77)
+#: a DDS domain of its own per process (50..89; the suite's default is 42, the ros tests use
+#: 100..219), so that concurrent test runs never see each other
+DOMAIN = 50 + os.getpid() % 40
 WAIT = 30.0
 
 #: replay into a live node: commands that reach the node one control period (10 ms) later

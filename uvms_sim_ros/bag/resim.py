@@ -66,6 +66,7 @@ class ResimResult:
         steps: physics steps simulated.
         records: applied_input records used.
         matched: per topic, the re-simulated fields of every recorded message (bag order).
+        defaulted: model parameters missing from run_info (older recording), set to defaults.
 
     """
 
@@ -73,6 +74,7 @@ class ResimResult:
     steps: int
     records: int
     matched: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    defaulted: list[str] = field(default_factory=list)
 
     @property
     def max_scaled(self) -> float:
@@ -115,18 +117,30 @@ def _steps_of(stamps: np.ndarray, t0: float, dt: float, path: Path, topic: str) 
     return k
 
 
-def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any]:
+def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any, list[str]]:
     from uvms_sim_ros.model import UVMSModel, UVMSParams
 
+    from uvms_sim_ros.model import load_params, PARAM_SCHEMA
+
     info = bag.require_run_info()
+    known = {spec.name for spec in PARAM_SCHEMA}
+    unknown = sorted(set(info.params) - known)
+    if unknown:
+        raise BagError(f'{bag.path}: run_info has model parameters this version does not know: '
+                       f'{unknown} (recorded with uvms_sim_ros {info.version})', path=bag.path)
+    values = dict(info.params)
+    missing = sorted(known - set(values))
     try:
-        params = UVMSParams(**info.params)
+        if missing:      # recorded by an older version: defaults, exactness not guaranteed
+            defaults = load_params().to_dict()
+            values.update({name: defaults[name] for name in missing})
+        params = UVMSParams(**values)
         if overrides:
             params = params.replace(**overrides)
     except (ConfigError, TypeError) as exc:
         raise BagError(f'{bag.path}: run_info parameters do not build the model: {exc}',
                        path=bag.path) from exc
-    return UVMSModel(params), params
+    return UVMSModel(params), params, missing
 
 
 def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> ResimResult:
@@ -138,7 +152,7 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
 
     """
     info = bag.require_run_info()
-    model, params = _model_for(bag, overrides)
+    model, params, missing = _model_for(bag, overrides)
     dt, t0 = info.dt, info.t0
     x0 = np.asarray(info.initial_state, dtype=float)
     if x0.shape != model.initial_state().shape:
@@ -204,7 +218,8 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
             j = int(np.argmax(sc))
             errors.append(FieldError(name, f, len(steps), float(ab.max()), float(sc[j]),
                                      float(series.stamp[j])))
-    return ResimResult(errors=errors, steps=k, records=len(ai), matched=matched)
+    return ResimResult(errors=errors, steps=k, records=len(ai), matched=matched,
+                       defaulted=missing)
 
 
 def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[str],
@@ -345,6 +360,8 @@ def main(argv: Sequence[str] | None = None) -> int:
               'expected')
     if bag.recovered:
         print('note: unfinalized bag, read up to its last flush')
+    if result.defaulted:
+        print(f'warning: parameters not in run_info, defaults used: {result.defaulted}')
     print(f'{"topic":20} {"field":11} {"samples":>7} {"max |error|":>12} {"scaled":>10} '
           f'{"at t (s)":>10}')
     for e in result.errors:
