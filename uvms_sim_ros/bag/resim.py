@@ -233,10 +233,8 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
     from uvms_sim_ros.ros.convert import OutputMessages
 
     info = bag.require_run_info()
-    node_cfg = dict(info.extra.get('node', {})) if isinstance(info.extra, Mapping) else {}
-    msgs = OutputMessages(str(node_cfg.get('world_frame', 'world')),
-                          str(node_cfg.get('base_frame_id', 'base_link')),
-                          float(info.params.get('N', 1.0)))
+    world, base = _frames(info.extra)
+    msgs = OutputMessages(world, base, float(info.params.get('N', 1.0)))
     store = tp.typestore()
     rec = BagRecorder(out, storage, namespace=bag.namespace, threaded=False)
     try:
@@ -265,6 +263,15 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
     finally:
         rec.close()
     return Path(out)
+
+
+def _frames(extra: Mapping[str, Any]) -> tuple[str, str]:
+    """(world frame, base frame id) of a node run (``extra.node``) or an offline run."""
+    node = extra.get('node')
+    if isinstance(node, Mapping):
+        return (str(node.get('world_frame', 'world')),
+                str(node.get('frame_prefix', '')) + str(node.get('base_frame', 'base_link')))
+    return str(extra.get('world_frame', 'world')), str(extra.get('base_frame_id', 'base_link'))
 
 
 def _fill(name: str, msg: Any, values: Mapping[str, np.ndarray]) -> None:

@@ -1,0 +1,110 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Recording an offline run (scenario runner, scripts) in the node's bag format.
+
+:class:`RunRecorder` wraps :class:`~uvms_sim_ros.bag.writer.BagRecorder` with the model's
+vocabulary: ``inputs(step, u, source)`` whenever the input changes and
+``outputs(step, out, u)`` for every output sample. The messages are filled by the node's own
+converter (:class:`uvms_sim_ros.ros.convert.OutputMessages`), so a node bag and an offline
+bag differ only in their content, and ``uvms_bag_compare`` / ``uvms_bag_resim`` work on both.
+
+Exact re-simulation contract (docs/BAGS.md): the input recorded at step k holds for steps
+k, k+1, ... until the next record; the outputs at step k are ``model.outputs(t_k, x_k, u)``
+with ``u`` the input held from step k on, or the one held during the step before k.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from uvms_sim_ros.bag.runinfo import RunInfo
+from uvms_sim_ros.bag.writer import BagRecorder, to_ns
+
+__all__ = ['RunRecorder']
+
+
+class RunRecorder:
+    """Bag of an offline run: run_info, applied_input, outputs and ``/clock``.
+
+    Args:
+        path: bag directory to create.
+        params: the ``UVMSParams`` of the run.
+        initial_state: x(t0) (``STATE_NAMES`` order).
+        dt: physics step (s).
+        steps_per_control: physics steps per output sample (informational).
+        t0: simulation time of step 0 (s).
+        namespace: namespace the relative topic names are resolved under (default
+            ``/uvms``; any namespace works with the tools, which read it from the bag).
+        storage: ``'mcap'`` or ``'sqlite3'``.
+        source: ``run_info.source`` (e.g. ``'scenario'``).
+        extra: more facts for ``run_info.extra`` (scenario and variant names, ...).
+        world_frame, base_frame_id: frame ids of the messages (as the node's defaults).
+
+    """
+
+    def __init__(self, path: str | os.PathLike[str], params: Any,
+                 initial_state: Sequence[float], dt: float, *, steps_per_control: int = 1,
+                 t0: float = 0.0, namespace: str | None = '/uvms', storage: str = 'mcap',
+                 source: str = 'scenario', extra: Mapping[str, Any] | None = None,
+                 world_frame: str = 'world', base_frame_id: str = 'base_link') -> None:
+        """Create the bag and write run_info."""
+        from uvms_sim_ros.ros.convert import OutputMessages
+
+        self.dt = float(dt)
+        self.t0 = float(t0)
+        info = RunInfo(params=params.to_dict(), initial_state=tuple(np.asarray(
+            initial_state, dtype=float).tolist()), dt=self.dt,
+            steps_per_control=steps_per_control, t0=self.t0, source=source,
+            extra=dict(extra or {}, world_frame=world_frame, base_frame_id=base_frame_id))
+        self.recorder = BagRecorder(path, storage, namespace=namespace, threaded=False)
+        self.recorder.write_run_info(info)
+        self._msgs = OutputMessages(world_frame, base_frame_id, float(params.N))
+        self._last_u: np.ndarray | None = None
+
+    def t_ns(self, step: int) -> int:
+        """Bag time of physics step ``step``: t0 + step dt, in ns."""
+        return to_ns(self.t0 + step * self.dt)
+
+    def inputs(self, step: int, u: Sequence[float], source: str = 'scenario',
+               force: bool = False) -> bool:
+        """Record that ``u`` holds from physics step ``step`` on (skipped if unchanged).
+
+        Call it before the step that uses ``u``; returns True when a record was written.
+        """
+        values = np.array(u, dtype=float)
+        if not force and self._last_u is not None and np.array_equal(values, self._last_u):
+            return False
+        self._last_u = values
+        return self.recorder.write_applied_input(self.t_ns(step), step, self.dt, values,
+                                                 source)
+
+    def outputs(self, step: int, out: Any, u: Sequence[float]) -> None:
+        """Record ``/clock``, ``joint_states``, ``odom``, ``end_effector/pose`` at ``step``.
+
+        ``out`` is ``model.outputs(t0 + step dt, x, u)``.
+        """
+        t_ns = self.t_ns(step)
+        sec, nsec = divmod(t_ns, 1_000_000_000)
+        msgs = self._msgs
+        msgs.stamp(sec, nsec)
+        msgs.fill(out, np.asarray(u, dtype=float)[6:8])
+        rec = self.recorder
+        rec.write_clock(t_ns)
+        rec.write('joint_states', msgs.joint_states, t_ns)
+        rec.write('odom', msgs.odom, t_ns)
+        rec.write('end_effector/pose', msgs.ee_pose, t_ns)
+
+    def close(self) -> None:
+        """Finalize the bag (idempotent)."""
+        self.recorder.close()
+
+    def __enter__(self) -> RunRecorder:
+        """Return self."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the bag."""
+        self.close()
