@@ -194,14 +194,16 @@ def test_surge_force_moves_odom_forward(make_sim):
 
 
 def test_command_timeout_zeroes_wrench(make_sim):
-    h = make_sim(node__command_timeout=0.2)
+    # real time, so that the 20 Hz ~/status sees the command while it is applied
+    h = make_sim(node__command_timeout=0.4, node__real_time_factor=1.0)
     c = h.client
     c.wait_sim(0.05)
     c.send_wrench(force=(20.0, 0.0, 0.0))
     wait_until(lambda: h.sim.accepted['cmd/wrench'] == 1, what='wrench accepted')
     wait_until(lambda: c.status().get('u.f_u') == '20', what='f_u applied')
-    c.wait_sim(0.4)
+    t_applied = c.clock()
     wait_until(lambda: c.status().get('u.f_u') == '0', what='f_u zeroed after the timeout')
+    assert c.clock() >= t_applied + 0.2
     assert c.last['odom'].twist.twist.linear.x > 0.0  # it was applied for a while
 
 

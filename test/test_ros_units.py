@@ -17,7 +17,8 @@ from uvms_sim_ros.ros.convert import (check_current, check_motor_torque, check_w
 from uvms_sim_ros.ros.demo import demo_command, demo_duration
 from uvms_sim_ros.ros.node_params import (control_steps, load_node_defaults, NODE_SCHEMA,
                                           NodeConfig, normalize_demo)
-from uvms_sim_ros.ros.pacing import LatenessStats, Pacer
+from uvms_sim_ros.ros.pacing import (histogram_percentile, LatenessStats, Pacer,
+                                     parse_histogram)
 import yaml
 
 
@@ -215,3 +216,27 @@ def test_demo_profile():
     c = demo_command('default', 6.0)
     assert c.wrench[0] == 0.0 and c.current == (0.0, 0.3, 0.0)
     assert demo_command('default', 10.0) is None
+
+
+def test_lateness_histogram_snapshots_difference_to_window_percentiles():
+    stats = LatenessStats()
+    for _ in range(50):
+        stats.add(0.002)  # start-up: 2 ms late
+    first = parse_histogram(stats.histogram_text())
+    for i in range(100):
+        stats.add(i * 1e-5)
+    last = parse_histogram(stats.histogram_text())
+    window = {b: c - first.get(b, 0) for b, c in last.items() if c > first.get(b, 0)}
+    assert sum(window.values()) == 100
+    assert histogram_percentile(window, 99) == pytest.approx(0.985e-3, abs=1e-5)
+    assert histogram_percentile(last, 99) == pytest.approx(2.005e-3, abs=1e-5)
+    assert math.isnan(histogram_percentile({}, 50))
+
+
+def test_thread_priority_is_an_integer_parameter():
+    values = load_node_defaults().to_dict()
+    assert values['thread_priority'] == 50
+    assert NodeConfig(**{**values, 'thread_priority': 0}).thread_priority == 0
+    for bad in (100, -1, 50.0, True):
+        with pytest.raises(ConfigError, match='node.thread_priority'):
+            NodeConfig(**{**values, 'thread_priority': bad})

@@ -6,9 +6,10 @@ Starts ``uvms_sim`` as a separate process (its own ROS domain, DDS on localhost)
 to everything it publishes, like a real consumer would. Cases:
 
 * ``rtf1``: defaults (real_time_factor 1) for ``--duration`` s (30): achieved real-time factor
-  (from ``/clock`` against the wall clock), tick lateness p50/p99/max and late ticks (from the
-  node's ``~/status``, cumulative since start-up, so start-up is included), and the CPU share
-  of one core of the node process (``/proc/<pid>/stat`` utime + stime over the window);
+  (from ``/clock`` against the wall clock), tick lateness p50/p99/max and late ticks (> 1 ms)
+  over the same window (the difference of two snapshots of the cumulative lateness histogram
+  in the node's ``~/status``), and the CPU share of one core of the node process
+  (``/proc/<pid>/stat`` utime + stime over the window);
 * ``rtf0``: real_time_factor 0 (as fast as possible, publishing on) for ``--fast-duration`` s
   (10): achieved speed-up;
 * the same two with recording (``node.record_path``, MCAP) unless ``--no-record``.
@@ -29,6 +30,9 @@ import sys
 import tempfile
 import time
 from typing import Any
+
+from uvms_sim_ros.ros.pacing import (histogram_percentile, LATE_THRESHOLD, LatenessStats,
+                                     parse_histogram)
 
 __all__ = ['main', 'run_case']
 
@@ -108,6 +112,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
             executor.spin_once(timeout_sec=0.05)
         counts0 = dict(listener.counts)
         clock0 = listener.clock
+        hist0 = parse_histogram(listener.status.get('lateness_histogram_10us_total', ''))
         cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
         end = wall0 + duration
         while time.monotonic() < end:
@@ -136,13 +141,18 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         'exit_code': proc.returncode,
     }
     if rtf > 0:
+        # lateness over the measurement window: difference of two cumulative histograms
+        hist1 = parse_histogram(status.get('lateness_histogram_10us_total', ''))
+        window = {b: c - hist0.get(b, 0) for b, c in hist1.items() if c > hist0.get(b, 0)}
+        late_bin = int(LATE_THRESHOLD / LatenessStats.BIN)
         result.update({
-            'lateness_p50_ms': float(status.get('lateness_p50_ms_total', 'nan')),
-            'lateness_p99_ms': float(status.get('lateness_p99_ms_total', 'nan')),
-            'lateness_max_ms': float(status.get('lateness_max_ms_total', 'nan')),
-            'late_ticks': int(status.get('late_ticks_total', '0')),
-            'paced_ticks': int(status.get('paced_ticks_total', '0')),
+            'lateness_p50_ms': histogram_percentile(window, 50) * 1e3,
+            'lateness_p99_ms': histogram_percentile(window, 99) * 1e3,
+            'lateness_max_ms': (max(window) + 1) * LatenessStats.BIN * 1e3 if window else 0.0,
+            'late_ticks': sum(c for b, c in window.items() if b >= late_bin),
+            'paced_ticks': sum(window.values()),
             'overruns': int(status.get('overruns_total', '0')),
+            'startup_lateness_max_ms': float(status.get('lateness_max_ms_total', 'nan')),
         })
     if record_dir is not None:
         result['record_dropped'] = int(status.get('record_dropped', '0'))
@@ -206,8 +216,9 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown(context=context)
         shutil.rmtree(tmp, ignore_errors=True)
     print(_table(results))
-    print(f'(CPU = share of one core of the uvms_sim process; lateness cumulative since '
-          f'start-up; {os.cpu_count()} cores)')
+    print(f'(CPU = share of one core of the uvms_sim process; lateness = tick start after its '
+          f'deadline, 10 us bins, over the measured window; {os.cpu_count()} cores; load '
+          f'average {os.getloadavg()[0]:.2f})')
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
     bad = [r['case'] for r in results if r['exit_code'] != 0]

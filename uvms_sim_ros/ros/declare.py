@@ -18,7 +18,8 @@ import difflib
 import math
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType)
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
 from rclpy.node import Node
@@ -36,6 +37,7 @@ NODE_PREFIX = 'node.'
 
 _TYPES = {'float': ParameterType.PARAMETER_DOUBLE,
           'float_array': ParameterType.PARAMETER_DOUBLE_ARRAY,
+          'int': ParameterType.PARAMETER_INTEGER,
           'bool': ParameterType.PARAMETER_BOOL,
           'str': ParameterType.PARAMETER_STRING}
 
@@ -77,6 +79,9 @@ def node_descriptor(spec: NodeParamSpec) -> ParameterDescriptor:
     if spec.kind == 'float' and spec.low is not None and spec.high is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
                                                      to_value=float(spec.high), step=0.0)]
+    if spec.kind == 'int' and spec.low is not None and spec.high is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
     return d
 
 
@@ -131,6 +136,8 @@ def declare_all(node: Node, model_defaults: UVMSParams, node_defaults: NodeConfi
                 kind = 'list of floats (write 0.0, not 0)'
             elif isinstance(default, float):
                 kind = 'float (write 1.0, not 1)'
+            elif isinstance(default, int):
+                kind = 'integer (write 50, not 50.0)'
             raise ConfigError(f"parameter '{name}': wrong type in the overrides ({exc}); "
                               f'expected a {kind}, {allowed}') from exc
         except (InvalidParameterValueException, ParameterException) as exc:

@@ -30,9 +30,9 @@ DEMO_CHOICES = ('', 'default')
 class NodeParamSpec:
     """Declaration of one ``node.<name>`` parameter.
 
-    kind: 'float' | 'str' | 'bool' | 'demo' (a string or a boolean, see :func:`normalize_demo`).
-    ``low``/``high`` bound a float (inclusive unless ``low_open``); ``choices`` restrict a
-    string; ``live`` parameters may be changed while the node runs.
+    kind: 'float' | 'int' | 'str' | 'bool' | 'demo' (a string or a boolean, see
+    :func:`normalize_demo`). ``low``/``high`` bound a number (inclusive unless ``low_open``);
+    ``choices`` restrict a string; ``live`` parameters may be changed while the node runs.
     """
 
     name: str
@@ -80,6 +80,13 @@ class NodeParamSpec:
             if not isinstance(value, str) or (self.choices and value not in self.choices):
                 raise ConfigError(bad)
             if self.nonempty and not value:
+                raise ConfigError(bad)
+            return value
+        if self.kind == 'int':
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ConfigError(bad)
+            if (self.low is not None and value < self.low) or (
+                    self.high is not None and value > self.high):
                 raise ConfigError(bad)
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -143,6 +150,11 @@ NODE_SCHEMA: tuple[NodeParamSpec, ...] = (
     NodeParamSpec('duration', 'float', 's',
                   'stop the node cleanly at this simulation time; 0 runs until shut down',
                   0.0, 1.0e9),
+    NodeParamSpec('thread_priority', 'int', '',
+                  'SCHED_FIFO priority of the simulation thread while real_time_factor > 0 '
+                  '(as ros2_control does; needs root or an rtprio limit, else a warning and '
+                  'normal scheduling); 0: normal scheduling. Dropped to normal scheduling '
+                  'when the loop cannot keep up', 0, 99),
     NodeParamSpec('status_rate', 'float', 'Hz', 'rate of ~/status (wall clock)',
                   0.0, 100.0, low_open=True),
     NodeParamSpec('max_force', 'float', 'N',
@@ -177,6 +189,7 @@ class NodeConfig:
     record_storage: str
     demo: str
     duration: float
+    thread_priority: int
     status_rate: float
     max_force: float
     max_torque: float

@@ -16,7 +16,8 @@ import time
 
 import numpy as np
 
-__all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer']
+__all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer', 'histogram_percentile',
+           'parse_histogram']
 
 #: a tick that starts more than this after its deadline is counted as late (s)
 LATE_THRESHOLD = 1.0e-3
@@ -146,8 +147,40 @@ class LatenessStats:
         """Return the q-th percentile since the last :meth:`new_window` (s); nan if empty."""
         return self._percentile(self._window, self.window_count, q)
 
+    def histogram_text(self) -> str:
+        """Return the cumulative histogram as ``'bin:count,...'`` (nonzero 10 us bins only).
+
+        Published in ``~/status`` so that a client can difference two snapshots and get exact
+        percentiles over its own window (:func:`histogram_percentile`).
+        """
+        idx = np.flatnonzero(self._total)
+        return ','.join(f'{i}:{c}' for i, c in zip(idx.tolist(), self._total[idx].tolist()))
+
     def new_window(self) -> None:
         """Start a new window (after a status report)."""
         self._window[:] = 0
         self.window_count = 0
         self.window_max = 0.0
+
+
+def parse_histogram(text: str) -> dict[int, int]:
+    """Parse :meth:`LatenessStats.histogram_text` into ``{bin: count}``."""
+    out: dict[int, int] = {}
+    for item in filter(None, text.split(',')):
+        b, c = item.split(':')
+        out[int(b)] = int(c)
+    return out
+
+
+def histogram_percentile(counts: dict[int, int], q: float) -> float:
+    """Return the q-th percentile (s, bin centre) of ``{bin: count}``; nan if empty."""
+    total = sum(counts.values())
+    if total <= 0:
+        return float('nan')
+    need = q / 100.0 * total
+    acc = 0
+    for b in sorted(counts):
+        acc += counts[b]
+        if acc >= need:
+            return (b + 0.5) * LatenessStats.BIN
+    return (max(counts) + 0.5) * LatenessStats.BIN

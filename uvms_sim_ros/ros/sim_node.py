@@ -22,6 +22,7 @@ holds ``_sim_lock``; the services take it too, so pause, step and reset never cu
 from __future__ import annotations
 
 import math
+import os
 import resource
 import sys
 import threading
@@ -124,6 +125,10 @@ class UVMSSimNode(Node):
         self.paused = False
         self.diverged: DivergenceError | None = None
         self.finished = threading.Event()
+        self.failed: Exception | None = None
+        self._prio_active = False  # simulation thread at SCHED_FIFO node.thread_priority
+        self._prio_failed = False
+        self._prio_demoted = False
         self._stop_evt = threading.Event()
         self._wake = threading.Event()
         # statistics
@@ -157,6 +162,8 @@ class UVMSSimNode(Node):
         self.create_service(Trigger, '~/reset', self._srv_reset)
         self.create_service(SetBool, '~/pause', self._srv_pause)
         self.create_service(Trigger, '~/step', self._srv_step)
+        # wakes an executor spinning without timeout when the run is over (node.duration)
+        self._finished_guard = self.create_guard_condition(lambda: None)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
         # recording (issue 5)
@@ -226,7 +233,16 @@ class UVMSSimNode(Node):
                     continue
                 if pacer.rtf != self._rtf:
                     pacer.set_rtf(self._rtf)
+                    self._prio_demoted = False
+                overruns = pacer.overruns
+                self._set_priority(pacer.rtf > 0.0 and not self._prio_demoted)
                 late = pacer.wait(stop.is_set)
+                if pacer.overruns != overruns and self._prio_active:
+                    self._prio_demoted = True  # cannot keep up: do not hog a core at RT prio
+                    self._set_priority(False)
+                    self.get_logger().warning(
+                        f'the loop fell behind real_time_factor {pacer.rtf:g}: simulation '
+                        'thread back to normal scheduling')
                 if stop.is_set():
                     break
                 with self._sim_lock:
@@ -240,9 +256,44 @@ class UVMSSimNode(Node):
                     time.sleep(0)  # as fast as possible: let the executor thread in
         except Exception as exc:  # noqa: BLE001 - a dead loop must not hang the process
             if rclpy.ok(context=self.context) and not stop.is_set():
+                self.failed = exc
                 self.get_logger().fatal(f'simulation loop failed: {type(exc).__name__}: {exc}')
-                self.finished.set()
+                self._finish()
                 raise
+
+    def _finish(self) -> None:
+        """Mark the run as over and wake the executor (main() then shuts down)."""
+        self.finished.set()
+        try:
+            self._finished_guard.trigger()
+        except Exception:  # noqa: BLE001 - context already shut down
+            pass
+
+    def _set_priority(self, on: bool) -> None:
+        """Switch the calling (simulation) thread to SCHED_FIFO or back to normal scheduling."""
+        if on == self._prio_active:
+            return
+        prio = self.cfg.thread_priority
+        if on:
+            if prio <= 0 or self._prio_failed:
+                return
+            try:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
+            except (OSError, AttributeError) as exc:
+                self._prio_failed = True
+                self.get_logger().warning(
+                    f'could not give the simulation thread SCHED_FIFO priority {prio} ({exc}); '
+                    'normal scheduling (tick lateness may suffer on a loaded machine). Allow it '
+                    'with an rtprio limit (/etc/security/limits.conf) or set '
+                    'node.thread_priority:=0 to silence this.')
+                return
+            self._prio_active = True
+        else:
+            try:
+                os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+            except OSError:  # pragma: no cover - going back is always permitted
+                pass
+            self._prio_active = False
 
     def _tick(self) -> None:
         """One control period: input, n model steps, outputs. Caller holds ``_sim_lock``."""
@@ -261,7 +312,7 @@ class UVMSSimNode(Node):
         if duration > 0.0 and self.step * self.dt >= duration - 0.5 * self.dt:
             self.get_logger().info(f'node.duration = {duration:g} s of simulation time '
                                    'reached: stopping')
-            self.finished.set()
+            self._finish()
 
     def _apply_pending(self) -> None:
         """Apply the pending input: the one place where the effective ``u`` changes.
@@ -546,8 +597,10 @@ class UVMSSimNode(Node):
             'lateness_p99_ms_total': f'{lat.percentile(99) * 1e3:.3f}',
             'lateness_max_ms_total': f'{lat.max * 1e3:.3f}',
             'paced_ticks_total': str(lat.count),
+            'lateness_histogram_10us_total': lat.histogram_text(),
             'late_ticks_total': str(lat.late),
             'overruns_total': str(self._pacer.overruns),
+            'thread_priority': str(self.cfg.thread_priority if self._prio_active else 0),
             'paused': str(self.paused).lower(),
             'diverged': str(self.diverged is not None).lower(),
             'rejected_total': str(rejected_total),
@@ -600,15 +653,20 @@ def main(args: list[str] | None = None) -> int:
     try:
         node.start()
         while rclpy.ok() and not node.finished.is_set():
-            executor.spin_once(timeout_sec=0.1)
+            # no timeout: the executor thread wakes only for work (commands, services,
+            # parameters, the finished guard), so it rarely competes with the loop for the GIL
+            executor.spin_once()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: BLE001 - RCLError when a signal shut the context down mid-call
+        if rclpy.ok():
+            raise
     finally:
         node.stop()
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return 1 if node.failed is not None else 0
 
 
 if __name__ == '__main__':
