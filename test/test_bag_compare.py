@@ -7,7 +7,6 @@ from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
-
 from uvms_sim_ros.bag import BagRecorder, to_ns
 from uvms_sim_ros.bag.compare import compare_tracks, load_tracks, main, QUANTITIES
 from uvms_sim_ros.model import OUTPUT_COLUMNS

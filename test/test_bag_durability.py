@@ -17,7 +17,6 @@ from mcap.reader import NonSeekingReader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
-
 from uvms_sim_ros.bag import open_bag
 from uvms_sim_ros.errors import BagError
 

@@ -9,7 +9,6 @@ from nav_msgs.msg import Odometry
 import pytest
 from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import StoragePlugin, Writer
-
 from uvms_sim_ros.bag import BagRecorder, open_bag
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.errors import BagError

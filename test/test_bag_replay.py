@@ -22,9 +22,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
-
-from uvms_sim_ros.bag import compare, replay, resim
-from uvms_sim_ros.bag import open_bag
+from uvms_sim_ros.bag import compare, open_bag, replay, resim
 from uvms_sim_ros.bag.reader import RawMessage
 
 REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'

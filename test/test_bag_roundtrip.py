@@ -164,7 +164,7 @@ def test_root_namespace_and_explicit_namespace(tmp_path):
     wrong = open_bag(tmp_path / 'deep', namespace='/other')
     assert not wrong.has('odom') and '/robots/uvms2/odom' in wrong.other_topics
     with pytest.raises(BagError, match='no messages on topic .*/other/odom'):
-        wrong.odom
+        _ = wrong.odom
 
 
 def test_clock_cdr_matches_rclpy(tmp_path):

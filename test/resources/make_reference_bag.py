@@ -51,7 +51,6 @@ def record(out: Path) -> Path:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from std_msgs.msg import Float64MultiArray
-
     from uvms_sim_ros.ros.sim_node import UVMSSimNode
 
     if out.exists():

@@ -34,7 +34,6 @@ def run_once(ctx: object, sim_s: float, storage: str | None, out: Path) -> tuple
     """Return (wall s, cpu s, control periods) of one run; ``storage`` None = no recording."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-
     from uvms_sim_ros.ros.sim_node import UVMSSimNode
 
     params = [Parameter('node.duration', value=sim_s),

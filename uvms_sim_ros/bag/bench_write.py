@@ -42,7 +42,6 @@ def _messages() -> dict[str, object]:
 def run(storage: str, threaded: bool, steps: int, out: Path, prebuilt: bool) -> dict[str, float]:
     """Record ``steps`` physics steps; return timing figures."""
     from rclpy.serialization import serialize_message
-
     from uvms_sim_ros.bag import BagRecorder
 
     msgs = _messages()

@@ -17,15 +17,14 @@ Exit status: 0 all within tolerance (or no tolerance given), 1 a tolerance is ex
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import math
 import os
 from pathlib import Path
 import sys
-from typing import Mapping, Sequence
 
 import numpy as np
-
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.errors import BagError
 

@@ -12,14 +12,14 @@ flush. Every failure -- missing path, truncated or corrupt file, missing topic, 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import tempfile
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
 from uvms_sim_ros.bag.runinfo import RunInfo
@@ -343,7 +343,7 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
         types: dict[str, str] = {}
         try:
             with Reader(source) as reader:
-                custom = dict(getattr(reader.storage, 'metadata').custom or {}) \
+                custom = dict(reader.storage.metadata.custom or {}) \
                     if hasattr(reader.storage, 'metadata') else {}
                 topics = {c.topic: c.msgtype for c in reader.connections}
                 ns = tp.normalize_namespace(namespace) if namespace is not None else \
@@ -424,7 +424,7 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
         source, _, recovered = _source(path, recover, tmp)
         try:
             with Reader(source) as reader:
-                custom = dict(getattr(reader.storage, 'metadata').custom or {}) \
+                custom = dict(reader.storage.metadata.custom or {}) \
                     if hasattr(reader.storage, 'metadata') else {}
                 ns = tp.normalize_namespace(namespace) if namespace is not None else \
                     _infer_namespace([c.topic for c in reader.connections], custom)

@@ -26,11 +26,12 @@ Exit status: 0 done, 1 nothing to replay or no subscriber, 2 bad bag or argument
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Sequence
 import os
 import sys
 import threading
 import time
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.reader import RawMessage, read_raw

@@ -23,14 +23,14 @@ when an error exceeds it, 2 when the bag cannot be re-simulated.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import sys
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.reader import BagData, open_bag
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
@@ -118,9 +118,7 @@ def _steps_of(stamps: np.ndarray, t0: float, dt: float, path: Path, topic: str) 
 
 
 def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any, list[str]]:
-    from uvms_sim_ros.model import UVMSModel, UVMSParams
-
-    from uvms_sim_ros.model import load_params, PARAM_SCHEMA
+    from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
 
     info = bag.require_run_info()
     known = {spec.name for spec in PARAM_SCHEMA}

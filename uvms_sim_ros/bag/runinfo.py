@@ -9,9 +9,10 @@ of the recording) and mirrored in the bag's ``metadata.yaml`` ``custom_data`` un
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 import math
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 

@@ -15,11 +15,11 @@ with ``u`` the input held from step k on, or the one held during the step before
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 import os
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.bag.runinfo import RunInfo
 from uvms_sim_ros.bag.writer import BagRecorder, to_ns
 

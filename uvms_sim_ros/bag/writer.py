@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import atexit
 import collections
+from collections.abc import Callable, Iterable, Sequence
 import dataclasses
 import math
 import os
@@ -25,7 +26,7 @@ import signal
 import struct
 import threading
 import time
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.runinfo import CUSTOM_DATA_KEY, RunInfo
