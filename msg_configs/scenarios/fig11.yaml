@@ -19,6 +19,7 @@ variants:
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
-  - {name: stays, variants: [k_m=0], quantities: [alpha1, alpha2], tol: 0.0}
+  # the unactuated, uncoupled arm keeps alpha(0) (to round-off: |d alpha2| ~ 1e-32 rad)
+  - {name: stays, variants: [k_m=0], quantities: [alpha1, alpha2], tol: 1.0e-12}
   - {name: changes, variants: [k_m=0.1], quantities: [alpha1], min_change: 1.0e-3}
   - {name: deviation_order, reference: k_m=0, order: [k_m=0.1], quantities: [x_e, y_e, z_e]}

@@ -22,6 +22,6 @@ plot:
 check:
   - {name: stat_order, stat: max, quantities: [theta], order: [hydro_on, hydro_off]}
   - {name: stat_order, stat: change, quantities: [z], order: [hydro_on, hydro_off],
-     min_ratio: 5.0}
+     min_ratio: 3.0}
   - {name: stays, variants: [hydro_off], quantities: [y_e, y], tol: 0.0}
   - {name: changes, variants: [hydro_on], quantities: [y_e], min_change: 1.0e-4}

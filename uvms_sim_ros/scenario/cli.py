@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+import shutil
 import sys
 import time
 from typing import Optional, Sequence
@@ -92,13 +93,13 @@ def run_one(scenario, out: Path, duration: Optional[float], bar: ProgressBar, *,
     csvs = []
     for v in scenario.variants:
         label = f'{scenario.name}/{v.name}'
+        bag_dir = out / scenario.name / f'{v.name}.bag' if bag else None
+        if bag_dir is not None and bag_dir.exists():
+            shutil.rmtree(bag_dir)
         res = run_variant(scenario, v, duration=duration,
-                          progress=lambda f, _l=label: bar.update(_l, f))
+                          progress=lambda f, _l=label: bar.update(_l, f), bag=bag_dir)
         results[v.name] = res
         csvs.append(res.write_csv(out / scenario.name / f'{v.name}.csv'))
-        if bag:
-            from uvms_sim_ros.scenario.bagout import write_variant_bag
-            write_variant_bag(scenario, v, res, out / scenario.name / f'{v.name}.bag')
         bar.finish_unit(label, res.wall_time)
     t_end = scenario.duration if duration is None else duration
     run = ScenarioRun(scenario, results, float(t_end))

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Mapping, Union
 
@@ -31,9 +32,25 @@ def _figure_key(stem: str) -> tuple:
     return (int(digits) if digits else 10**6, stem)
 
 
+@functools.lru_cache(maxsize=8)
+def _base_params(preset: str, stamp: tuple):
+    """Return the parameters of ``preset`` (cached; ``stamp`` = file mtimes, for freshness)."""
+    return load_params(preset=preset)
+
+
+def _stamp(preset: str) -> tuple:
+    files = [Path(config_dir()) / 'uvms_sim.params.yaml']
+    if preset != 'default':
+        files.append(Path(config_dir()) / 'presets' / f'{preset}.yaml')
+    return tuple(f.stat().st_mtime_ns if f.exists() else 0 for f in files)
+
+
 def _validate_overrides(preset: str, overrides: Mapping) -> None:
-    """Raise ConfigError if ``overrides`` are not valid model parameters for ``preset``."""
-    load_params(preset=None if preset == 'default' else preset, overrides=dict(overrides))
+    """Raise ConfigError if ``overrides`` are not valid model parameters for ``preset``.
+
+    Unknown names and bad values are rejected by the model's schema (UVMSParams.replace).
+    """
+    _base_params(preset, _stamp(preset)).replace(**dict(overrides))
 
 
 def resolve(name_or_path: Union[str, Path]) -> Path:

@@ -91,7 +91,7 @@ class VariantResult:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         np.savetxt(path, self.data, delimiter=',', header=','.join(self.columns),
-                   comments='', fmt='%.10g')
+                   comments='', fmt='%.15g')
         return path
 
 

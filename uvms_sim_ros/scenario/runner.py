@@ -15,9 +15,10 @@ Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. fl
 from __future__ import annotations
 
 import math
+from pathlib import Path
 import time
 from types import MappingProxyType
-from typing import Callable, Iterable, Optional
+from typing import Callable, Iterable, Optional, Union
 
 import numpy as np
 
@@ -84,8 +85,14 @@ def _groups(u_block: np.ndarray) -> Iterable[tuple]:
 
 
 def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[float] = None,
-                progress: Optional[Progress] = None) -> VariantResult:
-    """Integrate one variant for ``duration`` (default: the scenario's) and sample it."""
+                progress: Optional[Progress] = None,
+                bag: Optional[Union[str, Path]] = None) -> VariantResult:
+    """Integrate one variant for ``duration`` (default: the scenario's) and sample it.
+
+    ``bag``: also record the run as a rosbag2 (MCAP) directory in the node's format
+    (uvms_sim_ros.bag.runrecorder.RunRecorder: run_info, every applied input, the output
+    topics at each sample), for uvms_bag_compare / uvms_bag_resim.
+    """
     params = variant_params(scenario, variant)
     model = UVMSModel(params)
     dt = float(scenario.dt if scenario.dt is not None else model.dt_default)
@@ -95,6 +102,26 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[floa
     profiles = variant.input_profiles(tuple(INPUT_NAMES))
     constant_everywhere = all(p.constant_over(0.0, t_end) for p in profiles)
     x = initial_state(model, params, variant)
+    recorder = None
+    if bag is not None:
+        from uvms_sim_ros.bag.runrecorder import RunRecorder
+        recorder = RunRecorder(bag, params, x, dt, steps_per_control=n, source='scenario',
+                               extra={'scenario': scenario.name, 'variant': variant.name,
+                                      'scenario_file': scenario.source})
+    try:
+        rows, steps, wall = _integrate(scenario, variant, model, x, dt, n, n_samples, profiles,
+                                       constant_everywhere, progress, recorder)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    return VariantResult(name=variant.name, label=variant.label, columns=tuple(OUTPUT_COLUMNS),
+                         data=rows, params=params, plot=variant.plot, wall_time=wall,
+                         steps=steps)
+
+
+def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant_everywhere,
+               progress, recorder) -> tuple:
+    """Run the sampling loop (see the module docstring); return (rows, steps, wall time)."""
     rows = np.empty((n_samples, len(OUTPUT_COLUMNS)))
     k_offsets = np.arange(n)
     u_const = np.array([p.value(0.0) for p in profiles]) if constant_everywhere else None
@@ -107,7 +134,11 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[floa
             u_i = u_const
         else:
             u_i = np.array([p.value(t_i) for p in profiles])
-        rows[i] = model.outputs(t_i, x, u_i).as_row()
+        out = model.outputs(t_i, x, u_i)
+        rows[i] = out.as_row()
+        if recorder is not None:
+            recorder.inputs(step0, u_i)
+            recorder.outputs(step0, out, u_i)
         if i == n_samples - 1:
             break
         try:
@@ -119,6 +150,8 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[floa
                                    axis=1)
                 for a, count in _groups(u_block):
                     t_a = (step0 + a) * dt
+                    if recorder is not None:
+                        recorder.inputs(step0 + a, u_block[a])
                     if count == 1:
                         x = model.step(x, u_block[a], t_a, dt)
                     else:
@@ -129,9 +162,7 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[floa
         steps += n
         if progress is not None:
             progress((i + 1) / (n_samples - 1))
-    return VariantResult(name=variant.name, label=variant.label, columns=tuple(OUTPUT_COLUMNS),
-                         data=rows, params=params, plot=variant.plot,
-                         wall_time=time.perf_counter() - t0, steps=steps)
+    return rows, steps, time.perf_counter() - t0
 
 
 def run_scenario(scenario: Scenario, *, duration: Optional[float] = None,
