@@ -17,6 +17,8 @@ import time
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
@@ -111,6 +113,14 @@ def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
         x0 = last['odom'].pose.pose.position.x
         spin_until(executor, lambda: last['odom'].pose.pose.position.x > x0 + 0.02,
                    'the vehicle to move forward under the surge force')
+        params = node.create_client(SetParameters, '/uvms/uvms_sim/set_parameters')
+        assert params.wait_for_service(timeout_sec=WAIT)
+        value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-1.0)
+        future = params.call_async(SetParameters.Request(parameters=[
+            ParameterMsg(name='node.real_time_factor', value=value)]))
+        spin_until(executor, future.done, 'the set_parameters service')
+        result = future.result().results[0]
+        assert not result.successful and 'real_time_factor' in result.reason
         future = pause.call_async(SetBool.Request(data=True))
         spin_until(executor, future.done, 'the pause service')
         assert future.result().success

@@ -87,8 +87,13 @@ class _Listener:
 
 
 def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
-             context: Any, executor: Any, extra: list[str] | None = None) -> dict[str, Any]:
-    """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures."""
+             context: Any, executor: Any, extra: list[str] | None = None,
+             command_rate: float = 0.0) -> dict[str, Any]:
+    """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures.
+
+    ``command_rate`` > 0 also publishes a small ``cmd/wrench`` at that rate (Hz, wall clock)
+    during the measurement, like a controller would.
+    """
     args = ['--ros-args', '-p', f'node.real_time_factor:={rtf}']
     if record_dir is not None:
         args += ['-p', f'node.record_path:={record_dir / name}']
@@ -97,6 +102,19 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     listener = _Listener(context)
     executor.add_node(listener.node)
+    timer = None
+    if command_rate > 0.0:
+        from geometry_msgs.msg import WrenchStamped
+
+        pub = listener.node.create_publisher(WrenchStamped, 'cmd/wrench', 10)
+        cmd = WrenchStamped()
+        cmd.header.frame_id = 'base_link'
+        cmd.wrench.force.x = 1.0
+
+        def send() -> None:
+            pub.publish(cmd)
+        timer = listener.node.create_timer(1.0 / command_rate, send)
+        timer.cancel()
     try:
         deadline = time.monotonic() + 60.0
         while not listener.status and time.monotonic() < deadline:
@@ -113,6 +131,8 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         counts0 = dict(listener.counts)
         clock0 = listener.clock
         hist0 = parse_histogram(listener.status.get('lateness_histogram_10us_total', ''))
+        if timer is not None:
+            timer.reset()
         cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
         end = wall0 + duration
         while time.monotonic() < end:
@@ -134,6 +154,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
     wall = wall1 - wall0
     result: dict[str, Any] = {
         'case': name, 'rtf_target': rtf, 'recording': record_dir is not None,
+        'command_rate_hz': command_rate,
         'wall_s': round(wall, 3),
         'rtf_achieved': (clock1[1] - clock0[1]) / max(clock1[0] - clock0[0], 1e-9),
         'cpu_share_of_one_core': (cpu1 - cpu0) / wall,
@@ -185,6 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--fast-duration', type=float, default=10.0,
                     help='measured wall seconds of the real_time_factor 0 cases (default 10)')
     ap.add_argument('--no-record', action='store_true', help='skip the recording cases')
+    ap.add_argument('--command-rate', type=float, default=0.0,
+                    help='also publish cmd/wrench at this rate (Hz) while measuring (default 0)')
     ap.add_argument('--domain', type=int, default=int(os.environ.get('UVMS_BENCH_DOMAIN', 88)),
                     help='ROS_DOMAIN_ID of the benchmark (default 88)')
     ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
@@ -207,7 +230,8 @@ def main(argv: list[str] | None = None) -> int:
                       ('rtf0_record', args.fast_duration, 0.0, tmp)]
         for name, duration, rtf, rec in cases:
             print(f'[uvms_node_bench] {name}: {duration:g} s ...', flush=True)
-            results.append(run_case(name, duration, rtf, rec, context, executor))
+            results.append(run_case(name, duration, rtf, rec, context, executor,
+                                    command_rate=args.command_rate))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
         return 130

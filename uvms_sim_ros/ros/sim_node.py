@@ -162,8 +162,8 @@ class UVMSSimNode(Node):
         self.create_service(Trigger, '~/reset', self._srv_reset)
         self.create_service(SetBool, '~/pause', self._srv_pause)
         self.create_service(Trigger, '~/step', self._srv_step)
-        # wakes an executor spinning without timeout when the run is over (node.duration)
-        self._finished_guard = self.create_guard_condition(lambda: None)
+        #: called (from the simulation thread) when the run is over, e.g. to wake an executor
+        self.on_finished: list[Any] = []
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
         # recording (issue 5)
@@ -264,10 +264,11 @@ class UVMSSimNode(Node):
     def _finish(self) -> None:
         """Mark the run as over and wake the executor (main() then shuts down)."""
         self.finished.set()
-        try:
-            self._finished_guard.trigger()
-        except Exception:  # noqa: BLE001 - context already shut down
-            pass
+        for callback in self.on_finished:
+            try:
+                callback()
+            except Exception:  # noqa: BLE001 - context already shut down
+                pass
 
     def _set_priority(self, on: bool) -> None:
         """Switch the calling (simulation) thread to SCHED_FIFO or back to normal scheduling."""
@@ -636,6 +637,20 @@ def _cpu_seconds() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def _make_executor() -> Any:
+    """Return rclpy's EventsExecutor (C++, far less overhead per callback) when it exists.
+
+    ``UVMS_SIM_EXECUTOR=single`` forces the SingleThreadedExecutor.
+    """
+    if os.environ.get('UVMS_SIM_EXECUTOR', 'events') != 'single':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return SingleThreadedExecutor()
+
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
     rclpy.init(args=args)
@@ -648,14 +663,20 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         rclpy.try_shutdown()
         return 0
-    executor = SingleThreadedExecutor()
+    executor = _make_executor()
     executor.add_node(node)
+    if isinstance(executor, SingleThreadedExecutor):
+        # no timeout below: the executor thread wakes only for work (commands, services,
+        # parameters, this guard), so it rarely competes with the loop for the GIL
+        guard = node.create_guard_condition(lambda: None)
+        node.on_finished.append(guard.trigger)
+        timeout = None
+    else:
+        timeout = 0.5  # the EventsExecutor (C++) has no guard conditions; a cheap wake-up
     try:
         node.start()
         while rclpy.ok() and not node.finished.is_set():
-            # no timeout: the executor thread wakes only for work (commands, services,
-            # parameters, the finished guard), so it rarely competes with the loop for the GIL
-            executor.spin_once()
+            executor.spin_once(timeout_sec=timeout)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:  # noqa: BLE001 - RCLError when a signal shut the context down mid-call
