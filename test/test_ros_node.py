@@ -455,3 +455,9 @@ def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
     assert len(data.clock) == len(odom) == int(round(10.5 / h.sim.period)) + 1
     js = data.joint_states
     assert np.ptp(js['alpha'][:, 0]) > 0.01, 'the motor torques swung the arm'
+    # the demo figure of uvms_demo is drawn from the same bag
+    from uvms_sim_ros.ros.demo_run import plot_demo_bag
+
+    summary = plot_demo_bag(bag, tmp_path / 'demo.png')
+    assert (tmp_path / 'demo.png').stat().st_size > 10_000
+    assert summary['sim_time'] == pytest.approx(10.5)
