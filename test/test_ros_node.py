@@ -461,3 +461,19 @@ def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
     summary = plot_demo_bag(bag, tmp_path / 'demo.png')
     assert (tmp_path / 'demo.png').stat().st_size > 10_000
     assert summary['sim_time'] == pytest.approx(10.5)
+
+
+def test_without_realtime_permission_the_loop_runs_normally(make_sim, monkeypatch):
+    calls = []
+
+    def refuse(pid, policy, param):
+        calls.append(policy)
+        if policy == os.SCHED_FIFO:
+            raise PermissionError(1, 'Operation not permitted')
+
+    monkeypatch.setattr(os, 'sched_setscheduler', refuse)
+    h = make_sim(node__real_time_factor=2.0)
+    c = h.client
+    c.wait_sim(0.3, what='/clock at normal scheduling')
+    assert calls == [os.SCHED_FIFO], 'one attempt, then normal scheduling for good'
+    wait_until(lambda: c.status().get('thread_priority') == '0', what='status')
