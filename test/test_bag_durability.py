@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """A recording process stopped by SIGINT/SIGTERM finalizes its bag; SIGKILL loses <= 1 s.
 
-The child process records ``/clock`` messages stamped with the wall clock every 2 ms, so the
-last readable stamp tells how far back the last durable flush was when the child was killed.
+The child process records ``/clock`` messages stamped with the wall clock every 2 ms (and an
+``applied_input`` whose step is a sequence number), so the last readable stamp tells how far
+back the last durable flush was when the child was killed.
 """
 
 import os
@@ -31,7 +32,9 @@ print('ready', flush=True)
 n = 0
 try:
     while True:
-        rec.write_clock(time.time_ns())
+        t_ns = time.time_ns()
+        rec.write_clock(t_ns)
+        rec.write_applied_input(t_ns, n, 1e-3, [0.0] * 11, 'seq')   # step = sequence number
         n += 1
         if n == 300:
             print('running', flush=True)
@@ -68,7 +71,7 @@ def test_signal_finalizes_bag(tmp_path, storage, signum):
     assert (bag / 'metadata.yaml').exists()
     data = open_bag(bag, recover=False)
     assert not data.recovered
-    assert len(data.clock) == written >= 300
+    assert len(data.clock) + len(data.applied_input) == written >= 600
 
 
 @pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
@@ -88,7 +91,8 @@ def test_hard_kill_readable_up_to_last_flush(tmp_path, storage):
     stamps = data.clock['clock']
     assert len(stamps) >= 300
     assert np.all(np.diff(stamps) > 0)
-    assert np.max(np.diff(stamps)) < 0.25          # a contiguous prefix, nothing missing
+    seq = data.applied_input['step']               # a contiguous prefix, nothing missing
+    assert seq.tolist() == list(range(len(seq))) and abs(len(seq) - len(stamps)) <= 1
     lost = killed_at * 1e-9 - stamps[-1]
     assert 0.0 < lost <= 1.0, f'last durable message {lost:.3f} s before the kill'
     if storage == 'mcap':                          # an independent reader agrees
@@ -99,8 +103,7 @@ def test_hard_kill_readable_up_to_last_flush(tmp_path, storage):
             try:
                 messages = reader.iter_decoded_messages(log_time_order=False)
                 for _schema, channel, _msg, _decoded in messages:
-                    assert channel.topic == '/clock'
-                    count += 1
+                    count += channel.topic == '/clock'
             except Exception:  # noqa: BLE001 - the unfinished tail ends the stream
                 pass
         assert count == len(stamps)
