@@ -12,6 +12,8 @@ duration: 60.0
 output_rate: 20.0
 inputs:
   f_w: 1.0
+variants:
+  - {name: base, label: "f_w = 1 N"}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

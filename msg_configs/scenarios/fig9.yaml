@@ -14,6 +14,8 @@ inputs:
   tau_beta2: {type: sine, amplitude: 0.01, omega: 0.5}
 duration: 60.0
 output_rate: 20.0
+variants:
+  - {name: base, label: "tau_beta = 0.01 sin 0.5t N m"}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

@@ -17,7 +17,11 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 from uvms_sim_ros.scenario.schema import QUANTITIES  # noqa: E402
+
+ANGLES = ('phi', 'theta', 'psi')
 
 #: line styles in variant order (the paper's dashed / dash-dot / solid / dotted)
 STYLES = ('--', '-.', '-', ':', (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
@@ -42,10 +46,13 @@ def plot_run(run, path: Path) -> Path:
     shown = [r for r in run.results.values() if r.plot]
     for ax, (kind, what) in zip(axes.flat, panels):
         for i, res in enumerate(shown):
-            style = {'linestyle': STYLES[i % len(STYLES)], 'color': COLORS[i % len(COLORS)],
-                     'linewidth': 1.4, 'label': res.label}
+            style = {'linestyle': STYLES[i % len(STYLES)] if len(shown) > 1 else '-',
+                     'color': COLORS[i % len(COLORS)], 'linewidth': 1.4, 'label': res.label}
             if kind == 'q':
-                ax.plot(res.t, res[what], **style)
+                y = res[what]
+                if what in ANGLES:
+                    y = np.unwrap(y)    # psi grows without bound in Fig 8f: no 2 pi jumps
+                ax.plot(res.t, y, **style)
             else:
                 ax.plot(res[f'delta{what}'], res[f'gamma{what}'], **style)
         if kind == 'q':
@@ -69,6 +76,6 @@ def plot_run(run, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0, 1, top))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches='tight')
+    fig.savefig(path, dpi=100, bbox_inches='tight')
     plt.close(fig)
     return path

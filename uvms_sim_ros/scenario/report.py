@@ -52,7 +52,7 @@ def write_report(outcomes: Sequence[ScenarioOutcome], path: Path) -> Path:
     lines.append('')
     for o in outcomes:
         sc = o.run.scenario
-        lines += [f'<a id="{sc.name}"></a>', f'## Fig. {sc.figure}: {sc.title}', '',
+        lines += [f'<a id="{sc.name}"></a>', f'## {sc.title}', '',
                   f'**Claim.** {sc.claim}', '',
                   f'![{sc.name}]({os.path.relpath(o.png, root)})', '',
                   'Variants: ' + ', '.join(f'`{r.name}` ({r.label})'
