@@ -167,10 +167,12 @@ def test_replay_into_live_node(tmp_path, ros_domain):
                             env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, stdin=subprocess.DEVNULL)
     try:
-        line = proc.stdout.readline()
-        assert line.startswith('replaying 183 commands'), line + proc.stdout.read()
+        line = proc.stdout.readline()          # matched and settled, waiting for /clock
+        assert line.startswith('ready: 3 command topics'), line + proc.stdout.read()
         _wait(lambda: sim.count_subscribers('/clock') > 0, 'the replay /clock subscription')
         sim.start()
+        line = proc.stdout.readline()
+        assert line.startswith('replaying 183 commands'), line + proc.stdout.read()
         assert sim.finished.wait(WAIT), 'node.duration not reached'
         rest, _ = proc.communicate(timeout=WAIT)
         assert proc.returncode == 0, rest

@@ -15,9 +15,11 @@ Timing:
   ``real_time_factor`` and of the start delay; commands then take effect at the same
   control period as in the recording unless they arrive late (counted and reported).
 
-Before the first command the tool waits (``--wait``, default 10 s) until every command
-topic has a subscriber, then ``--settle`` s (default 0.5) more: samples sent right after
-discovery can reach the node up to ~0.1 s late. It prints ``replaying ...`` when it starts.
+Before the first command the tool waits (``--wait``, default 10 s in all) until every command
+topic has a subscriber, then ``--settle`` s (default 0.5: samples sent right after discovery
+can reach the node up to ~0.1 s late), prints ``ready: ...``, and waits for the node's first
+``/clock`` (its subscriptions exist before it runs; what is sent earlier is lost beyond the
+queue depth). It prints ``replaying ...`` when it starts sending.
 
 Exit status: 0 done, 1 nothing to replay or no subscriber, 2 bad bag or arguments,
 130 interrupted.
@@ -99,6 +101,17 @@ class Replayer:
                 return missing
             time.sleep(0.02)
 
+    def wait_for_clock(self, timeout: float) -> bool:
+        """Wait until the live node has published /clock (it is running); True if it has."""
+        deadline = time.monotonic() + timeout
+        with self._clock_cv:
+            while self._clock_ns < 0:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self._clock_cv.wait(min(remaining, 0.05))
+        return True
+
     def _send(self, cmd: RawMessage) -> None:
         self.publishers[cmd.topic].publish(cmd.data)
         self.sent += 1
@@ -165,7 +178,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--topics', nargs='+', choices=COMMAND_NAMES, default=COMMAND_NAMES,
                         help='command topics to replay (default: all)')
     parser.add_argument('--wait', type=float, default=10.0,
-                        help='seconds to wait for subscribers before starting (default 10)')
+                        help='seconds to wait for the subscribers and the first /clock of the '
+                             'node before starting (default 10)')
     parser.add_argument('--settle', type=float, default=0.5,
                         help='seconds to wait after discovery before the first command '
                              '(default 0.5)')
@@ -202,6 +216,7 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
     span = (commands[-1].t_ns - commands[0].t_ns) * 1e-9
     rc = 0
     try:
+        deadline = time.monotonic() + args.wait
         missing = replayer.wait_for_subscribers(args.wait)
         if missing:
             print(f'uvms_bag_replay: no subscriber on {missing} under {namespace!r} after '
@@ -209,6 +224,17 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
                   file=sys.stderr)
             return 1
         time.sleep(args.settle)     # let DDS finish matching: early samples can be delayed
+        print(f'ready: {len(replayer.publishers)} command topics matched under {namespace}; '
+              'waiting for /clock', flush=True)
+        # a node's subscriptions exist before it spins (start-up, kernel compilation): only
+        # its first /clock shows that it processes commands
+        if not replayer.wait_for_clock(max(0.0, deadline - time.monotonic())):
+            if args.clock:
+                print(f'uvms_bag_replay: no /clock from the node after {args.wait:g} s',
+                      file=sys.stderr)
+                return 1
+            print(f'uvms_bag_replay: warning: no /clock after {args.wait:g} s; replaying anyway',
+                  file=sys.stderr)
         print(f'replaying {len(commands)} commands ({span:.3f} s of bag time) to '
               f'{namespace} ' + ('following /clock' if args.clock else f'at rate {args.rate:g}'),
               flush=True)
