@@ -77,7 +77,10 @@ def test_reference_bag_is_a_node_recording():
 def test_reference_bag_resimulates_exactly(capsys):
     """uvms_bag_resim rebuilds the model and reproduces every recorded output (1e-9)."""
     result = resim.resimulate(open_bag(REFERENCE))
-    assert result.max_scaled <= 1e-9
+    assert result.max_scaled <= 1e-9, (
+        f'the model no longer reproduces the reference recording ({result.errors}); if the '
+        'change of behaviour is intended, regenerate it: python '
+        'test/resources/make_reference_bag.py')
     assert {(e.topic, e.field) for e in result.errors} >= {
         ('odom', 'position'), ('odom', 'quaternion'), ('odom', 'twist'),
         ('joint_states', 'position'), ('joint_states', 'velocity'), ('joint_states', 'effort'),
