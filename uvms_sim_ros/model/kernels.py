@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Compiled right-hand side and RK4 stepper: the one source of truth for the equations.
 
-Formulation (MODEL.md §3, [S] Featherstone, *Rigid Body Dynamics Algorithms*, ch. 2-6):
+Formulation (MODEL.md §3; [S] Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2-6):
 the UVMS is a tree of up to five bodies, each with a constant 6x6 generalized inertia in
 its own frame (rigid-body inertia plus added mass), joined by revolute joints about +j:
 
@@ -14,21 +14,21 @@ its own frame (rigid-body inertia plus added mass), joined by revolute joints ab
 
 Spatial vectors are ordered [angular; linear] inside this module (Featherstone) and
 [linear; angular] at its boundary (Fossen, the paper's zeta).  The composite-rigid-body
-algorithm gives M(alpha) (= MODEL.md §3.1's sum of composite Jacobians), the recursive
-Newton-Euler pass gives b - Q_ext; the bias of each body is I a + v x* (I v), i.e. Kirchhoff's
+algorithm gives M(alpha) (= MODEL.md §3.1's sum over composite Jacobians); the recursive
+Newton-Euler pass gives b - Q_ext.  The bias of each body is I a + v x* (I v): Kirchhoff's
 equations for any constant symmetric inertia, so the hull block reproduces Fossen's
-C_RB + C_A with the Munk moment and the whole equals MODEL.md §3.2's Boltzmann-Hamel form.
+C_RB + C_A with the Munk moment, and the whole equals MODEL.md §3.2's Boltzmann-Hamel form.
 Everything is evaluated in velocities relative to the constant current (MODEL.md §3.2).
 
-The kernels take a :class:`KernelParams` named tuple built by ``model.py``; no Python objects,
-no allocation in the inner loops beyond one workspace per call.  Divergence is reported by a
-status code (never by returning NaN): ``step_n`` stops at the first non-finite or absurd state.
+Speed: 6-vectors are tuples (values, kept in registers), only the 10x10 system and the
+composite inertias live in arrays; one workspace per ``rk4_n`` call.  Fast-math is on without
+'nnan'/'ninf', so a NaN or inf survives to the divergence check of ``rk4_n``, which stops at
+the first non-finite or absurd state and reports it by status code (never by returning NaN).
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -36,13 +36,14 @@ from numba import njit
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
 _jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy')
-_jit_inline = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', inline='always')
+
+Vec6 = tuple[float, float, float, float, float, float]
 
 # ---- switches ---------------------------------------------------------------------------
 FIXED_BASE, NONE, KM, FULL = 0, 1, 2, 3
 RIGID, TORSIONAL, HYSTERETIC = 0, 1, 2
 
-#: state limits for divergence detection: |x_i| above this is treated as diverged
+#: state limit for divergence detection: |x_i| above this is treated as diverged
 STATE_LIMIT = 1.0e8
 
 # 8-point Gauss-Legendre nodes and weights on [-1, 1] (strip-theory drag, MODEL.md §5.4)
@@ -52,10 +53,6 @@ _GL_X = np.array([-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
 _GL_W = np.array([0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
                   0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                   0.2223810344533745, 0.1012285362903763])
-
-PARENT = (-1, 0, 1, 0, 1)
-QIDX = (-1, 6, 7, 8, 9)
-
 
 # ---- parameter vector layout (built by model.build_kernel_params) ----------------------
 #: integer switches, index into ``iw``
@@ -107,18 +104,17 @@ P_C_BETA = 37  # 2 values
 P_J_SPONG = 39  # 2 values
 N_PF = 41
 
-FLOAT_NAMES = ('rho', 'l_v', 'd_v', 'C_d', 'C_d_axial', 'C_l', 'St', 'viv_phase0', 'N', 'k_l', 'c_j', 'bw_A', 'bw_a', 'bw_b', 'bw_n', 'bw_sigma', 'bw_kappa', 'F_C', 'F_S', 'v_s', 'mu_s', 'lambda_f', 'k_m', 'alpha1_0', 'theta_0')
-ARRAY_NAMES = (('hull_damping', 6), ('l_link', 2), ('d_link', 2), ('c_alpha', 2), ('c_beta', 2), ('J_spong', 2))
-INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', 'viv_hull', 'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity')
+FLOAT_NAMES = ('rho', 'l_v', 'd_v', 'C_d', 'C_d_axial', 'C_l', 'St', 'viv_phase0', 'N', 'k_l',
+               'c_j', 'bw_A', 'bw_a', 'bw_b', 'bw_n', 'bw_sigma', 'bw_kappa', 'F_C', 'F_S',
+               'v_s', 'mu_s', 'lambda_f', 'k_m', 'alpha1_0', 'theta_0')
+ARRAY_NAMES = (('hull_damping', 6), ('l_link', 2), ('d_link', 2), ('c_alpha', 2), ('c_beta', 2),
+               ('J_spong', 2))
+INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', 'viv_hull',
+             'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity')
 
 
-# ---- small vector helpers (3-vectors as array slices) -----------------------------------
 
-@_jit_inline
-def _cross(ax: float, ay: float, az: float, bx: float, by: float,
-           bz: float) -> tuple[float, float, float]:
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
+# ---- spatial algebra on 6-tuples [angular; linear] --------------------------------------
 
 @_jit
 def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
@@ -135,157 +131,130 @@ def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
     R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@_jit_inline
-def _motion_to_child(c: float, s: float, r: np.ndarray, m: np.ndarray, out: np.ndarray) -> None:
-    """out = X m: motion vector from parent to child; child = parent shifted by r, rotated by
-    R_y(gamma) (c = cos gamma, s = sin gamma), E = R_y^T."""
-    wx, wy, wz = m[0], m[1], m[2]
-    vx, vy, vz = m[3], m[4], m[5]
-    # v + omega x r
-    cx, cy, cz = _cross(wx, wy, wz, r[0], r[1], r[2])
-    vx += cx
-    vy += cy
-    vz += cz
-    # E = [[c, 0, -s], [0, 1, 0], [s, 0, c]]
-    out[0] = c * wx - s * wz
-    out[1] = wy
-    out[2] = s * wx + c * wz
-    out[3] = c * vx - s * vz
-    out[4] = vy
-    out[5] = s * vx + c * vz
+@_jit
+def _xm(c: float, s: float, r: np.ndarray, m: Vec6) -> Vec6:
+    """Motion vector from parent to child coordinates (Featherstone X m).
+
+    The child frame is the parent's shifted by r and rotated by R_y(gamma), c = cos gamma,
+    s = sin gamma; parent-to-child rotation E = R_y^T = [[c, 0, -s], [0, 1, 0], [s, 0, c]].
+    """
+    wx, wy, wz, vx, vy, vz = m
+    vx += wy * r[2] - wz * r[1]
+    vy += wz * r[0] - wx * r[2]
+    vz += wx * r[1] - wy * r[0]
+    return (c * wx - s * wz, wy, s * wx + c * wz, c * vx - s * vz, vy, s * vx + c * vz)
 
 
-@_jit_inline
-def _force_to_parent_add(c: float, s: float, r: np.ndarray, f: np.ndarray,
-                         out: np.ndarray) -> None:
-    """out += X^T f: force [n; f] from child to parent coordinates."""
-    # E^T = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
-    nx = c * f[0] + s * f[2]
-    ny = f[1]
-    nz = -s * f[0] + c * f[2]
+@_jit
+def _xf(c: float, s: float, r: np.ndarray, f: Vec6) -> Vec6:
+    """Force [n; f] from child to parent coordinates (X^T f)."""
+    n0 = c * f[0] + s * f[2]
+    n1 = f[1]
+    n2 = -s * f[0] + c * f[2]
     fx = c * f[3] + s * f[5]
     fy = f[4]
     fz = -s * f[3] + c * f[5]
-    mx, my, mz = _cross(r[0], r[1], r[2], fx, fy, fz)
-    out[0] += nx + mx
-    out[1] += ny + my
-    out[2] += nz + mz
-    out[3] += fx
-    out[4] += fy
-    out[5] += fz
+    return (n0 + r[1] * fz - r[2] * fy, n1 + r[2] * fx - r[0] * fz,
+            n2 + r[0] * fy - r[1] * fx, fx, fy, fz)
 
 
-@_jit_inline
-def _force_to_parent(c: float, s: float, r: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
-    for k in range(6):
-        out[k] = 0.0
-    _force_to_parent_add(c, s, r, f, out)
+@_jit
+def _add(a: Vec6, b: Vec6) -> Vec6:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4], a[5] + b[5])
 
 
-@_jit_inline
-def _xform_matrix(c: float, s: float, r: np.ndarray, X: np.ndarray) -> None:
-    """6x6 motion transform X = [[E, 0], [-E S(r), E]]."""
-    for i in range(6):
-        for j in range(6):
-            X[i, j] = 0.0
-    E = ((c, 0.0, -s), (0.0, 1.0, 0.0), (s, 0.0, c))
-    Sr = ((0.0, -r[2], r[1]), (r[2], 0.0, -r[0]), (-r[1], r[0], 0.0))
-    for i in range(3):
-        for j in range(3):
-            X[i, j] = E[i][j]
-            X[3 + i, 3 + j] = E[i][j]
-            acc = 0.0
-            for k in range(3):
-                acc += E[i][k] * Sr[k][j]
-            X[3 + i, j] = -acc
+@_jit
+def _sub(a: Vec6, b: Vec6) -> Vec6:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3], a[4] - b[4], a[5] - b[5])
 
 
-@_jit_inline
-def _add_xt_i_x(X: np.ndarray, Ic: np.ndarray, out: np.ndarray, tmp: np.ndarray) -> None:
-    """out += X^T Ic X."""
-    for i in range(6):
-        for j in range(6):
-            acc = 0.0
-            for k in range(6):
-                acc += Ic[i, k] * X[k, j]
-            tmp[i, j] = acc
-    for i in range(6):
-        for j in range(6):
-            acc = 0.0
-            for k in range(6):
-                acc += X[k, i] * tmp[k, j]
-            out[i, j] += acc
+@_jit
+def _mv(I: np.ndarray, m: Vec6) -> Vec6:
+    """Return I m for a 6x6 array I and a 6-tuple m."""
+    m0, m1, m2, m3, m4, m5 = m
+    return (
+        I[0, 0] * m0 + I[0, 1] * m1 + I[0, 2] * m2
+        + I[0, 3] * m3 + I[0, 4] * m4 + I[0, 5] * m5,
+        I[1, 0] * m0 + I[1, 1] * m1 + I[1, 2] * m2
+        + I[1, 3] * m3 + I[1, 4] * m4 + I[1, 5] * m5,
+        I[2, 0] * m0 + I[2, 1] * m1 + I[2, 2] * m2
+        + I[2, 3] * m3 + I[2, 4] * m4 + I[2, 5] * m5,
+        I[3, 0] * m0 + I[3, 1] * m1 + I[3, 2] * m2
+        + I[3, 3] * m3 + I[3, 4] * m4 + I[3, 5] * m5,
+        I[4, 0] * m0 + I[4, 1] * m1 + I[4, 2] * m2
+        + I[4, 3] * m3 + I[4, 4] * m4 + I[4, 5] * m5,
+        I[5, 0] * m0 + I[5, 1] * m1 + I[5, 2] * m2
+        + I[5, 3] * m3 + I[5, 4] * m4 + I[5, 5] * m5)
 
 
-@_jit_inline
-def _bias_force(Ia: np.ndarray, Ib: np.ndarray, V: np.ndarray, A: np.ndarray,
-                out: np.ndarray, h: np.ndarray) -> None:
-    """out = Ia A + V x* (Ib V)  (Kirchhoff / Euler-Poincare inertial wrench); h: scratch."""
-    for i in range(6):
-        acc = 0.0
-        acc2 = 0.0
-        for k in range(6):
-            acc += Ia[i, k] * A[k]
-            acc2 += Ib[i, k] * V[k]
-        out[i] = acc
-        h[i] = acc2
-    wx, wy, wz, vx, vy, vz = V[0], V[1], V[2], V[3], V[4], V[5]
-    a1, a2, a3 = _cross(wx, wy, wz, h[0], h[1], h[2])
-    b1, b2, b3 = _cross(vx, vy, vz, h[3], h[4], h[5])
-    c1, c2, c3 = _cross(wx, wy, wz, h[3], h[4], h[5])
-    out[0] += a1 + b1
-    out[1] += a2 + b2
-    out[2] += a3 + b3
-    out[3] += c1
-    out[4] += c2
-    out[5] += c3
+@_jit
+def _bias(Ia: np.ndarray, Ib: np.ndarray, V: Vec6, A: Vec6) -> Vec6:
+    """Inertial wrench Ia A + V x* (Ib V) (Kirchhoff / Euler-Poincare, Featherstone 2.67)."""
+    h = _mv(Ib, V)
+    a = _mv(Ia, A)
+    wx, wy, wz, vx, vy, vz = V
+    h0, h1, h2, h3, h4, h5 = h
+    return (a[0] + wy * h2 - wz * h1 + vy * h5 - vz * h4,
+            a[1] + wz * h0 - wx * h2 + vz * h3 - vx * h5,
+            a[2] + wx * h1 - wy * h0 + vx * h4 - vy * h3,
+            a[3] + wy * h5 - wz * h4,
+            a[4] + wz * h3 - wx * h5,
+            a[5] + wx * h4 - wy * h3)
 
 
-@_jit_inline
-def _add_point_force(F: np.ndarray, px: float, py: float, pz: float, fx: float, fy: float,
-                     fz: float) -> None:
-    """Accumulate an EXTERNAL point force (sign: subtracts from the bias wrench)."""
-    mx, my, mz = _cross(px, py, pz, fx, fy, fz)
-    F[0] -= mx
-    F[1] -= my
-    F[2] -= mz
-    F[3] -= fx
-    F[4] -= fy
-    F[5] -= fz
+@_jit
+def _joint_child(c: float, s: float, r: np.ndarray, Vp: Vec6, Ap: Vec6,
+                 qd: float) -> tuple[Vec6, Vec6]:
+    """Child twist V = X Vp + S qd and bias acceleration A = X Ap + V x (S qd), S = [e_y; 0]."""
+    V = _xm(c, s, r, Vp)
+    V = (V[0], V[1] + qd, V[2], V[3], V[4], V[5])
+    A = _xm(c, s, r, Ap)
+    # V x_m [e_y qd; 0] = [omega x e_y qd; v x e_y qd]
+    A = (A[0] - V[2] * qd, A[1], A[2] + V[0] * qd, A[3] - V[5] * qd, A[4], A[5] + V[3] * qd)
+    return V, A
 
 
-@_jit_inline
-def _cylinder_loads(pf: np.ndarray, iw: np.ndarray, V: np.ndarray, F: np.ndarray, s0: float, length: float,
-                    diam: float, with_viv: int, phase: float, t: float) -> float:
-    """Cross-flow strip drag and VIV on a cylinder along the body x axis from s0 to s0+length.
+@_jit
+def _hydrostatic(rows: np.ndarray, k0: int, k1: int, ux: float, uy: float, uz: float) -> Vec6:
+    """Wrench of point forces F_up * up at rows[k0:k1] = (x, y, z, F_up) (MODEL.md §5.1)."""
+    n0 = n1 = n2 = f0 = f1 = f2 = 0.0
+    for k in range(k0, k1):
+        px, py, pz, fu = rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3]
+        fx, fy, fz = fu * ux, fu * uy, fu * uz
+        n0 += py * fz - pz * fy
+        n1 += pz * fx - px * fz
+        n2 += px * fy - py * fx
+        f0 += fx
+        f1 += fy
+        f2 += fz
+    return (n0, n1, n2, f0, f1, f2)
 
-    V: body twist (relative to the water) [omega; v]; loads are subtracted from F.
-    Returns the VIV phase rate 2 pi St U/D (MODEL.md §5.4, §5.6).
+
+@_jit
+def _cylinder(pf: np.ndarray, iw: np.ndarray, V: Vec6, s0: float, length: float, diam: float,
+              with_viv: int, phase: float, t: float) -> tuple[Vec6, float]:
+    """Cross-flow strip drag and vortex-induced lift on a cylinder along body x, s0..s0+L.
+
+    V: body twist relative to the water.  Returns the external wrench at the body origin
+    and the VIV phase rate 2 pi St U / D (MODEL.md §5.4, §5.6; eqs 27-29 corrected).
     """
-    wx, wy, wz, vx, vy, vz = V[0], V[1], V[2], V[3], V[4], V[5]
+    wx, wy, wz, vx, vy, vz = V
+    fy = fz = my = mz = 0.0
     if iw[I_DRAG] == 1:
         half = 0.5 * length
         mid = s0 + half
-        kq = 0.5 * pf[P_RHO] * pf[P_C_D] * diam
-        fy = 0.0
-        fz = 0.0
-        my = 0.0
-        mz = 0.0
+        kq = 0.5 * pf[P_RHO] * pf[P_C_D] * diam * half
         for g in range(8):
             sx = mid + half * _GL_X[g]
-            # velocity of the point (sx, 0, 0): v + omega x r
+            # velocity of the point (sx, 0, 0): v + omega x r; cross-flow part (0, py, pz)
             py = vy + wz * sx
             pz = vz - wy * sx
-            wgt = half * _GL_W[g] * kq * math.sqrt(py * py + pz * pz)
-            # force (0, -wgt py, -wgt pz) at (sx, 0, 0): moment (0, sx wgt pz, -sx wgt py)
+            wgt = _GL_W[g] * kq * math.sqrt(py * py + pz * pz)
             fy -= wgt * py
             fz -= wgt * pz
+            # moment of (0, -wgt py, -wgt pz) at (sx, 0, 0)
             my += sx * wgt * pz
             mz -= sx * wgt * py
-        F[1] -= my
-        F[2] -= mz
-        F[4] -= fy
-        F[5] -= fz
     rate = 0.0
     if with_viv == 1:
         cx = s0 + 0.5 * length
@@ -294,23 +263,31 @@ def _cylinder_loads(pf: np.ndarray, iw: np.ndarray, V: np.ndarray, F: np.ndarray
         U = math.sqrt(py * py + pz * pz)
         rate = 2.0 * math.pi * pf[P_ST] * U / diam
         if iw[I_VIV_PAPER] == 1:
-            amp = 0.25 * math.pi * pf[P_C_L] * pf[P_RHO] * diam * U * math.cos(rate * t + pf[P_VIV_PHASE0])
+            # eq 28 literal: (pi/4) C_l rho D U^2 cos(omega_vs t + theta), per unit length
+            amp = (0.25 * math.pi * pf[P_C_L] * pf[P_RHO] * diam * U
+                   * math.cos(rate * t + pf[P_VIV_PHASE0]))
         else:
             amp = 0.5 * pf[P_RHO] * pf[P_C_L] * diam * length * U * math.cos(phase)
-        # lift direction e_x x v_perp = (0, -pz, py)
-        _add_point_force(F, cx, 0.0, 0.0, 0.0, -amp * pz, amp * py)
-    return rate
+        # lift along e_x x v_perp = (0, -pz, py), applied at the centre
+        ly = -amp * pz
+        lz = amp * py
+        fy += ly
+        fz += lz
+        my -= cx * lz
+        mz += cx * ly
+    return (0.0, my, mz, 0.0, fy, fz), rate
 
 
-@_jit_inline
+@_jit
 def friction_torque(pf: np.ndarray, w: float) -> float:
-    """Stribeck motor friction f(beta_dot), eqs 21-22 (MODEL.md §4.4); sig(x) = tanh(lambda x/2)."""
+    """Stribeck motor friction f(beta_dot), eqs 21-22; sig(x) = tanh(lambda x / 2) (§4.4)."""
     return math.tanh(0.5 * pf[P_LAMBDA_F] * w) * (
         pf[P_F_C] + pf[P_F_S] * math.exp(-((abs(w) / pf[P_V_S]) ** pf[P_MU_S])))
 
 
-@_jit_inline
-def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float, z: float) -> tuple[float, float]:
+@_jit
+def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float,
+                 z: float) -> tuple[float, float]:
     """Transmitted joint torque tau_n and dz/dt (eqs 17-20 corrected, MODEL.md §4.2-4.3)."""
     if iw[I_JOINT] == TORSIONAL:
         return pf[P_K_L] * delta + pf[P_C_J] * ddelta, 0.0
@@ -326,271 +303,51 @@ def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float, z:
     return 0.0, 0.0
 
 
-class Work(NamedTuple):
-    """Preallocated workspace for one right-hand-side evaluation."""
-
-    V: np.ndarray    # (5, 6) body twists
-    A: np.ndarray    # (5, 6) body velocity-product accelerations
-    F: np.ndarray    # (5, 6) body bias wrenches
-    cs: np.ndarray   # (5, 2) cos, sin of each joint angle
-    up: np.ndarray   # (5, 3) world up in body coordinates
-    Ic: np.ndarray   # (5, 6, 6) composite inertias
-    X: np.ndarray    # (6, 6)
-    T6: np.ndarray   # (6, 6)
-    M: np.ndarray    # (10, 10)
-    C: np.ndarray    # (10,) b - Q_ext
-    Qj: np.ndarray   # (10,) joint, motor and coupling generalized forces
-    Mr: np.ndarray   # (10, 10) reduced mass matrix
-    rr: np.ndarray   # (10,)
-    zdd: np.ndarray  # (10,) zeta_dot (relative)
-    R: np.ndarray    # (3, 3)
-    f6: np.ndarray   # (6,)
-    aux: np.ndarray  # (2,) transmitted joint torques
-    rates: np.ndarray  # (3,) VIV phase rates
-    zdot: np.ndarray  # (2,) Bouc-Wen rates
-    h6: np.ndarray  # (6,) scratch
-    g6: np.ndarray  # (6,) scratch
-    dinv: np.ndarray  # (10,) reciprocal Cholesky pivots
+@_jit
+def _rot_block(c: float, s: float, Y: np.ndarray, i0: int, j0: int, W: np.ndarray,
+               z: np.ndarray) -> None:
+    """W[i0:i0+3, j0:j0+3] = R Y[i0.., j0..] R^T with R = R_y(gamma) (child -> parent)."""
+    for j in range(3):
+        y0 = Y[i0, j0 + j]
+        y1 = Y[i0 + 1, j0 + j]
+        y2 = Y[i0 + 2, j0 + j]
+        z[0, j] = c * y0 + s * y2
+        z[1, j] = y1
+        z[2, j] = -s * y0 + c * y2
+    for i in range(3):
+        z0, z1, z2 = z[i, 0], z[i, 1], z[i, 2]
+        W[i0 + i, j0] = c * z0 + s * z2
+        W[i0 + i, j0 + 1] = z1
+        W[i0 + i, j0 + 2] = -s * z0 + c * z2
 
 
 @_jit
-def make_work() -> Work:
-    """Allocate a workspace."""
-    return Work(np.zeros((5, 6)), np.zeros((5, 6)), np.zeros((5, 6)), np.zeros((5, 2)),
-                np.zeros((5, 3)), np.zeros((5, 6, 6)), np.zeros((6, 6)), np.zeros((6, 6)),
-                np.zeros((10, 10)), np.zeros(10), np.zeros(10), np.zeros((10, 10)),
-                np.zeros(10), np.zeros(10), np.zeros((3, 3)), np.zeros(6), np.zeros(2), np.zeros(3),
-                np.zeros(2), np.zeros(6), np.zeros(6), np.zeros(10))
+def _add_child_inertia(c: float, s: float, r: np.ndarray, Ic: np.ndarray, out: np.ndarray,
+                       tmp: np.ndarray, s33: np.ndarray) -> None:
+    """out += X^T Ic X for X = rot(R_y(gamma)^T) xlt(r), by 3x3 blocks (Featherstone 2.66).
 
+    Rotate each block, then shift by r: with S = S(r) and the rotated blocks A, B, C,
+    [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].
+    """
+    z, P, Q = s33[0], s33[1], s33[2]  # scratch; P = S C, Q = B S
+    _rot_block(c, s, Ic, 0, 0, tmp, z)
+    _rot_block(c, s, Ic, 0, 3, tmp, z)
+    _rot_block(c, s, Ic, 3, 3, tmp, z)
+    rx, ry, rz = r[0], r[1], r[2]
+    S = ((0.0, -rz, ry), (rz, 0.0, -rx), (-ry, rx, 0.0))
+    for i in range(3):
+        for j in range(3):
+            P[i, j] = S[i][0] * tmp[3, 3 + j] + S[i][1] * tmp[4, 3 + j] + S[i][2] * tmp[5, 3 + j]
+            Q[i, j] = tmp[i, 3] * S[0][j] + tmp[i, 4] * S[1][j] + tmp[i, 5] * S[2][j]
+    for i in range(3):
+        for j in range(3):
+            psc = P[i, 0] * S[0][j] + P[i, 1] * S[1][j] + P[i, 2] * S[2][j]
+            out[i, j] += tmp[i, j] - Q[i, j] - Q[j, i] - psc
+            tr = tmp[i, 3 + j] + P[i, j]
+            out[i, 3 + j] += tr
+            out[3 + j, i] += tr
+            out[3 + i, 3 + j] += tmp[3 + i, 3 + j]
 
-@_jit
-def _kinematics(pf: np.ndarray, iw: np.ndarray, jr: np.ndarray, x: np.ndarray, u: np.ndarray,
-                w: Work) -> None:
-    """Joint transforms, body twists (relative to the water), up vectors; fills w.V, w.A."""
-    V, A, cs, up, R = w.V, w.A, w.cs, w.up, w.R
-    nb = 5 if iw[I_ROTOR_FULL] == 1 else 3
-    decoupled = iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM
-    if iw[I_COUPLING] == FIXED_BASE:
-        for i in range(3):
-            for j in range(3):
-                R[i, j] = 1.0 if i == j else 0.0
-    else:
-        quat_to_rot(x[3:7], R)
-    # world up and current in body coordinates: R^T e_z, R^T V_c
-    for k in range(3):
-        up[0, k] = R[2, k]
-    vcx = R[0, 0] * u[8] + R[1, 0] * u[9] + R[2, 0] * u[10]
-    vcy = R[0, 1] * u[8] + R[1, 1] * u[9] + R[2, 1] * u[10]
-    vcz = R[0, 2] * u[8] + R[1, 2] * u[9] + R[2, 2] * u[10]
-    # hull twist [omega; v - R^T V_c]; fixed base: omega = 0, v = 0
-    V[0, 0] = x[14]
-    V[0, 1] = x[15]
-    V[0, 2] = x[16]
-    V[0, 3] = x[11] - vcx
-    V[0, 4] = x[12] - vcy
-    V[0, 5] = x[13] - vcz
-    for k in range(6):
-        A[0, k] = 0.0
-    zero6 = w.f6
-    for k in range(6):
-        zero6[k] = 0.0
-    for i in range(1, nb):
-        p = PARENT[i]
-        qi = QIDX[i]
-        ang = x[qi + 1]  # alpha1, alpha2, beta1, beta2 sit at x[7..10]
-        qd = x[qi + 11]
-        c = math.cos(ang)
-        s = math.sin(ang)
-        cs[i, 0] = c
-        cs[i, 1] = s
-        r = jr[i]
-        if p == 0 and decoupled:
-            # decoupled modes: the arm moves as on a fixed base and ignores the current
-            _motion_to_child(c, s, r, zero6, V[i])
-            _motion_to_child(c, s, r, zero6, A[i])
-            up[i, 0] = c * 0.0 - s * 1.0
-            up[i, 1] = 0.0
-            up[i, 2] = s * 0.0 + c * 1.0
-        else:
-            _motion_to_child(c, s, r, V[p], V[i])
-            _motion_to_child(c, s, r, A[p], A[i])
-            up[i, 0] = c * up[p, 0] - s * up[p, 2]
-            up[i, 1] = up[p, 1]
-            up[i, 2] = s * up[p, 0] + c * up[p, 2]
-        V[i, 1] += qd
-        # A += V x_m (S qd), S = e_y (angular): [w x e_y qd; v x e_y qd]
-        wx, wy, wz, vx, vy, vz = V[i, 0], V[i, 1], V[i, 2], V[i, 3], V[i, 4], V[i, 5]
-        A[i, 0] += -wz * qd
-        A[i, 2] += wx * qd
-        A[i, 3] += -vz * qd
-        A[i, 5] += vx * qd
-
-
-@_jit
-def _bias_and_loads(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
-                    hs: np.ndarray, hsl: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
-                    w: Work) -> None:
-    """Per-body inertial bias minus external loads, then the backward pass into w.C."""
-    V, A, F, cs, up = w.V, w.A, w.F, w.cs, w.up
-    nb = 5 if iw[I_ROTOR_FULL] == 1 else 3
-    decoupled = iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM
-    for i in range(nb):
-        _bias_force(inert[0, i], inert[1, i], V[i], A[i], F[i], w.h6)
-    # --- hull loads (body 0) ---
-    F0 = F[0]
-    # thrusters: body force and moment at O_v
-    F0[0] -= u[3]
-    F0[1] -= u[4]
-    F0[2] -= u[5]
-    F0[3] -= u[0]
-    F0[4] -= u[1]
-    F0[5] -= u[2]
-    # hydrostatics: point forces F_up * up at listed points
-    for k in range(hs.shape[0]):
-        fu = hs[k, 3]
-        _add_point_force(F0, hs[k, 0], hs[k, 1], hs[k, 2],
-                         fu * up[0, 0], fu * up[0, 1], fu * up[0, 2])
-    phase_rate = w.rates
-    phase_rate[0] = 0.0
-    phase_rate[1] = 0.0
-    phase_rate[2] = 0.0
-    if iw[I_HYDRO] == 1 and iw[I_COUPLING] != FIXED_BASE:
-        V0 = V[0]
-                # linear damping on the relative twist (Fossen order u v w p q r)
-        F0[3] += pf[P_HULL_DAMPING + 0] * V0[3]
-        F0[4] += pf[P_HULL_DAMPING + 1] * V0[4]
-        F0[5] += pf[P_HULL_DAMPING + 2] * V0[5]
-        F0[0] += pf[P_HULL_DAMPING + 3] * V0[0]
-        F0[1] += pf[P_HULL_DAMPING + 4] * V0[1]
-        F0[2] += pf[P_HULL_DAMPING + 5] * V0[2]
-        if iw[I_DRAG] == 1:
-            ur = V0[3]
-            area = 0.25 * math.pi * pf[P_D_V] * pf[P_D_V]
-            F0[3] += 0.5 * pf[P_RHO] * pf[P_C_D_AXIAL] * area * abs(ur) * ur
-        phase_rate[0] = _cylinder_loads(pf, iw, V0, F0, -0.5 * pf[P_L_V], pf[P_L_V], pf[P_D_V],
-                                        iw[I_VIV_HULL], x[23], t)
-    # --- link loads ---
-    for n in range(2):
-        i = n + 1
-        Fi = F[i]
-        for k in range(2):
-            fu = hsl[n, k, 3]
-            _add_point_force(Fi, hsl[n, k, 0], hsl[n, k, 1], hsl[n, k, 2],
-                             fu * up[i, 0], fu * up[i, 1], fu * up[i, 2])
-        if iw[I_HYDRO] == 1:
-            phase_rate[i] = _cylinder_loads(pf, iw, V[i], Fi, 0.0, pf[P_L_LINK + n], pf[P_D_LINK + n],
-                                            iw[I_VIV_LINKS], x[23 + i], t)
-    # --- backward pass ---
-    C = w.C
-    for k in range(10):
-        C[k] = 0.0
-    for i in range(nb - 1, 0, -1):
-        p = PARENT[i]
-        C[QIDX[i]] = F[i, 1]
-        if p == 0 and decoupled:
-            continue
-        _force_to_parent_add(cs[i, 0], cs[i, 1], jr[i], F[i], F[p])
-    C[0] = F0[3]
-    C[1] = F0[4]
-    C[2] = F0[5]
-    C[3] = F0[0]
-    C[4] = F0[1]
-    C[5] = F0[2]
-
-
-@_jit
-def _joint_forces(pf: np.ndarray, iw: np.ndarray, x: np.ndarray, u: np.ndarray, w: Work) -> None:
-    """Generalized joint, motor, friction and k_m forces into w.Qj (MODEL.md §4, §6)."""
-    Q = w.Qj
-    zdot = w.zdot
-    for k in range(10):
-        Q[k] = 0.0
-    for n in range(2):
-        ad = x[17 + n]
-        bd = x[19 + n]
-        Q[6 + n] -= pf[P_C_ALPHA + n] * ad
-        qb = u[6 + n] - pf[P_C_BETA + n] * bd
-        if iw[I_FRICTION] == 1:
-            qb -= friction_torque(pf, bd)
-        tau = 0.0
-        zd = 0.0
-        if iw[I_JOINT] != RIGID:
-            delta = x[9 + n] / pf[P_N] - x[7 + n]
-            ddelta = bd / pf[P_N] - ad
-            tau, zd = joint_torque(pf, iw, delta, ddelta, x[21 + n])
-            Q[6 + n] += tau
-            if iw[I_GEAR_PAPER] == 1:
-                qb -= tau
-            else:
-                qb -= tau / pf[P_N]
-        Q[8 + n] += qb
-        zdot[n] = zd
-        w.aux[n] = tau
-    if iw[I_COUPLING] == KM:
-        R = w.R
-        theta = -math.asin(min(1.0, max(-1.0, R[2, 0])))
-        phi = math.atan2(R[2, 1], R[2, 2])
-        eps = (x[7] - pf[P_ALPHA1_0]) - (theta - pf[P_THETA_0])
-        Q[4] += pf[P_K_M] * eps * math.cos(phi)
-        Q[5] -= pf[P_K_M] * eps * math.sin(phi)
-        Q[6] -= pf[P_K_M] * eps
-
-
-@_jit
-def _mass_matrix(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
-                 w: Work) -> None:
-    """Composite-rigid-body algorithm: M(alpha) in zeta order into w.M (MODEL.md §3.1)."""
-    nb = 5 if iw[I_ROTOR_FULL] == 1 else 3
-    Ic, X, T6, M, cs = w.Ic, w.X, w.T6, w.M, w.cs
-    for i in range(nb):
-        for a in range(6):
-            for b in range(6):
-                Ic[i, a, b] = inert[0, i, a, b]
-    for a in range(10):
-        for b in range(10):
-            M[a, b] = 0.0
-    for i in range(nb - 1, 0, -1):
-        _xform_matrix(cs[i, 0], cs[i, 1], jr[i], X)
-        _add_xt_i_x(X, Ic[i], Ic[PARENT[i]], T6)
-    f = w.h6
-    g = w.g6
-    for i in range(1, nb):
-        qi = QIDX[i]
-        for a in range(6):
-            f[a] = Ic[i, a, 1]
-        M[qi, qi] = f[1]
-        j = i
-        while PARENT[j] != 0:
-            _force_to_parent(cs[j, 0], cs[j, 1], jr[j], f, g)
-            for a in range(6):
-                f[a] = g[a]
-            j = PARENT[j]
-            M[qi, QIDX[j]] = f[1]
-            M[QIDX[j], qi] = f[1]
-        _force_to_parent(cs[j, 0], cs[j, 1], jr[j], f, g)
-        for a in range(3):
-            M[a, qi] = g[3 + a]
-            M[qi, a] = g[3 + a]
-            M[3 + a, qi] = g[a]
-            M[qi, 3 + a] = g[a]
-    base = Ic[0]
-    if iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM:
-        base = inert[0, 0]  # frozen-payload vehicle block, see model.py
-    if iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM:
-        for a in range(6):
-            for qi in range(6, 10):
-                M[a, qi] = 0.0
-                M[qi, a] = 0.0
-    for a in range(3):
-        for b in range(3):
-            M[a, b] = base[3 + a, 3 + b]
-            M[a, 3 + b] = base[3 + a, b]
-            M[3 + a, b] = base[a, 3 + b]
-            M[3 + a, 3 + b] = base[a, b]
-    # Spong rotors (paper eq 14): J_a1 beta1_dot^2 + J_a2 (alpha1_dot^2 + beta2_dot^2)
-    M[8, 8] += pf[P_J_SPONG + 0]
-    M[9, 9] += pf[P_J_SPONG + 1]
-    M[6, 6] += pf[P_J_SPONG + 1]
 
 
 @_jit
@@ -628,65 +385,300 @@ def _cholesky_solve(A: np.ndarray, b: np.ndarray, n: int, dinv: np.ndarray) -> b
 
 
 @_jit
-def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray, w: Work,
-             xd: np.ndarray) -> int:
-    """Continuous-time right-hand side f(t, x, u) into ``xd``; returns 0 or -1 (M not SPD).
+def _set_column(M: np.ndarray, q: int, g: Vec6) -> None:
+    """Write a base-coordinate force g = [n; f] as column/row q of M's vehicle rows (zeta order)."""
+    M[0, q] = M[q, 0] = g[3]
+    M[1, q] = M[q, 1] = g[4]
+    M[2, q] = M[q, 2] = g[5]
+    M[3, q] = M[q, 3] = g[0]
+    M[4, q] = M[q, 4] = g[1]
+    M[5, q] = M[q, 5] = g[2]
 
-    After the call ``w.M`` holds M(alpha), ``w.zdd`` the relative acceleration, ``w.aux[0:2]``
-    the transmitted joint torques (flexible joints) -- the caller computes rigid ones.
+
+@_jit
+def _col1(I: np.ndarray) -> Vec6:
+    """Column 1 of a 6x6 inertia: I S for the joint axis S = [e_y; 0]."""
+    return (I[0, 1], I[1, 1], I[2, 1], I[3, 1], I[4, 1], I[5, 1])
+
+
+#: length of the ``aux`` workspace of :func:`rhs_into`: tau_joint (2), rotor bias C_beta (2),
+#: current correction omega x R^T V_c (3), spare (1)
+N_AUX = 8
+
+
+@_jit
+def make_workspace() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                              np.ndarray, np.ndarray, np.ndarray]:
+    """Allocate the scratch arrays of :func:`rhs_into`: M, Mr, Ic, tmp, s33, dinv, rr, aux."""
+    return (np.zeros((10, 10)), np.zeros((10, 10)), np.zeros((3, 6, 6)), np.zeros((6, 6)),
+            np.zeros((3, 3, 3)), np.zeros(10), np.zeros(10), np.zeros(N_AUX))
+
+
+@_jit
+def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
+             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
+             M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, tmp: np.ndarray, s33: np.ndarray,
+             dinv: np.ndarray, rr: np.ndarray, aux: np.ndarray, xd: np.ndarray) -> int:
+    """Continuous-time right-hand side f(t, x, u) into ``xd``; returns 0, or -1 if M is not SPD.
+
+    The arrays from ``M`` to ``aux`` are scratch (:func:`make_workspace`).  After the call
+    ``M`` holds M(alpha) (10x10, zeta order) and ``aux`` the quantities listed at N_AUX.
     """
-    _kinematics(pf, iw, jr, x, u, w)
-    _bias_and_loads(pf, iw, inert, jr, hs, hsl, t, x, u, w)
-    _joint_forces(pf, iw, x, u, w)
-    _mass_matrix(pf, iw, inert, jr, w)
-    phase_rate, zdot = w.rates, w.zdot
-    M, Mr, rr, zdd, E = w.M, w.Mr, w.rr, w.zdd, er
-    n = iw[I_N_RED]
+    coupling = iw[I_COUPLING]
+    decoupled = coupling == NONE or coupling == KM
+    fixed = coupling == FIXED_BASE
+    full_rotor = iw[I_ROTOR_FULL] == 1
+    hydro = iw[I_HYDRO] == 1
+    # ---- attitude, up vector and current in body coordinates (MODEL.md §1-2) ----
+    if fixed:
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    else:
+        qw, qx, qy, qz = x[3], x[4], x[5], x[6]
+        R00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+        R01 = 2.0 * (qx * qy - qw * qz)
+        R02 = 2.0 * (qx * qz + qw * qy)
+        R10 = 2.0 * (qx * qy + qw * qz)
+        R11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+        R12 = 2.0 * (qy * qz - qw * qx)
+        R20 = 2.0 * (qx * qz - qw * qy)
+        R21 = 2.0 * (qy * qz + qw * qx)
+        R22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    vcx = R00 * u[8] + R10 * u[9] + R20 * u[10]
+    vcy = R01 * u[8] + R11 * u[9] + R21 * u[10]
+    vcz = R02 * u[8] + R12 * u[9] + R22 * u[10]
+    ux0, uy0, uz0 = R20, R21, R22  # world up (k) in hull coordinates
+    # ---- forward pass: body twists relative to the water and bias accelerations ----
+    zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    V0 = (x[14], x[15], x[16], x[11] - vcx, x[12] - vcy, x[13] - vcz)
+    c1, s1 = math.cos(x[7]), math.sin(x[7])
+    c2, s2 = math.cos(x[8]), math.sin(x[8])
+    r1, r2, r3, r4 = jr[1], jr[2], jr[3], jr[4]
+    # decoupled modes: the arm moves as on a fixed base, sees no current, gravity along
+    # the hull's k (MODEL.md §5.5, §6)
+    Vb = zero if decoupled else V0
+    V1, A1 = _joint_child(c1, s1, r1, Vb, zero, x[17])
+    V2, A2 = _joint_child(c2, s2, r2, V1, A1, x[18])
+    if decoupled:
+        ux0d, uz0d = 0.0, 1.0
+        uy0d = 0.0
+    else:
+        ux0d, uy0d, uz0d = ux0, uy0, uz0
+    ux1, uy1, uz1 = c1 * ux0d - s1 * uz0d, uy0d, s1 * ux0d + c1 * uz0d
+    ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
+    # ---- inertial bias minus external loads per body (Newton-Euler) ----
+    F0 = _bias(inert[0, 0], inert[1, 0], V0, zero)
+    F1 = _bias(inert[0, 1], inert[1, 1], V1, A1)
+    F2 = _bias(inert[0, 2], inert[1, 2], V2, A2)
+    # hull: thrusters (body force and moment at O_v) and hydrostatics
+    F0 = _sub(F0, (u[3], u[4], u[5], u[0], u[1], u[2]))
+    F0 = _sub(F0, _hydrostatic(hs, 0, hs.shape[0], ux0, uy0, uz0))
+    rate0 = rate1 = rate2 = 0.0
+    if hydro and not fixed:
+        o, a, b = V0[0], V0[1], V0[2]
+        vu, vv, vw = V0[3], V0[4], V0[5]
+        dmp = (pf[P_HULL_DAMPING + 3] * o, pf[P_HULL_DAMPING + 4] * a,
+               pf[P_HULL_DAMPING + 5] * b, pf[P_HULL_DAMPING + 0] * vu,
+               pf[P_HULL_DAMPING + 1] * vv, pf[P_HULL_DAMPING + 2] * vw)
+        F0 = _add(F0, dmp)  # linear damping -d nu_r is external: bias += d nu_r
+        if iw[I_DRAG] == 1:
+            area = 0.25 * math.pi * pf[P_D_V] * pf[P_D_V]
+            ax = 0.5 * pf[P_RHO] * pf[P_C_D_AXIAL] * area * abs(vu) * vu
+            F0 = (F0[0], F0[1], F0[2], F0[3] + ax, F0[4], F0[5])
+        w0, rate0 = _cylinder(pf, iw, V0, -0.5 * pf[P_L_V], pf[P_L_V], pf[P_D_V],
+                              iw[I_VIV_HULL], x[23], t)
+        F0 = _sub(F0, w0)
+    # links: hydrostatics and hydrodynamics in link coordinates
+    F1 = _sub(F1, _hydrostatic(hsl[0], 0, 2, ux1, uy1, uz1))
+    F2 = _sub(F2, _hydrostatic(hsl[1], 0, 2, ux2, uy2, uz2))
+    if hydro:
+        w1, rate1 = _cylinder(pf, iw, V1, 0.0, pf[P_L_LINK], pf[P_D_LINK], iw[I_VIV_LINKS],
+                              x[24], t)
+        w2, rate2 = _cylinder(pf, iw, V2, 0.0, pf[P_L_LINK + 1], pf[P_D_LINK + 1],
+                              iw[I_VIV_LINKS], x[25], t)
+        F1 = _sub(F1, w1)
+        F2 = _sub(F2, w2)
+    # ---- backward pass: C = b - Q_ext ----
+    C8 = C9 = 0.0
+    c3, s3, c4, s4 = 1.0, 0.0, 1.0, 0.0
+    if full_rotor:
+        c3, s3 = math.cos(x[9]), math.sin(x[9])
+        c4, s4 = math.cos(x[10]), math.sin(x[10])
+        V3, A3 = _joint_child(c3, s3, r3, Vb, zero, x[19])
+        V4, A4 = _joint_child(c4, s4, r4, V1, A1, x[20])
+        F3 = _bias(inert[0, 3], inert[1, 3], V3, A3)
+        F4 = _bias(inert[0, 4], inert[1, 4], V4, A4)
+        C8 = F3[1]
+        C9 = F4[1]
+        F1 = _add(F1, _xf(c4, s4, r4, F4))
+        if not decoupled:
+            F0 = _add(F0, _xf(c3, s3, r3, F3))
+    C7 = F2[1]
+    F1 = _add(F1, _xf(c2, s2, r2, F2))
+    C6 = F1[1]
+    if not decoupled:
+        F0 = _add(F0, _xf(c1, s1, r1, F1))
+    # ---- joint, motor, friction and k_m generalized forces (MODEL.md §4, §6) ----
+    N = pf[P_N]
+    Q6 = Q7 = Q8 = Q9 = 0.0
+    zd1 = zd2 = 0.0
+    tau1 = tau2 = 0.0
+    for n in range(2):
+        ad = x[17 + n]
+        bd = x[19 + n]
+        qa = -pf[P_C_ALPHA + n] * ad
+        qb = u[6 + n] - pf[P_C_BETA + n] * bd
+        if iw[I_FRICTION] == 1:
+            qb -= friction_torque(pf, bd)
+        tau = 0.0
+        zd = 0.0
+        if iw[I_JOINT] != RIGID:
+            tau, zd = joint_torque(pf, iw, x[9 + n] / N - x[7 + n], bd / N - ad, x[21 + n])
+            qa += tau
+            qb -= tau if iw[I_GEAR_PAPER] == 1 else tau / N
+        if n == 0:
+            Q6, Q8, zd1, tau1 = qa, qb, zd, tau
+        else:
+            Q7, Q9, zd2, tau2 = qa, qb, zd, tau
+    Qp = Qq = Qr = 0.0
+    if coupling == KM:
+        theta = -math.asin(min(1.0, max(-1.0, R20)))
+        phi = math.atan2(R21, R22)
+        eps = (x[7] - pf[P_ALPHA1_0]) - (theta - pf[P_THETA_0])
+        Qq = pf[P_K_M] * eps * math.cos(phi)
+        Qr = -pf[P_K_M] * eps * math.sin(phi)
+        Q6 -= pf[P_K_M] * eps
+    aux[0] = tau1
+    aux[1] = tau2
+    aux[2] = C8
+    aux[3] = C9
+    rr[0] = -F0[3]
+    rr[1] = -F0[4]
+    rr[2] = -F0[5]
+    rr[3] = -F0[0]
+    rr[4] = Qq - F0[1]
+    rr[5] = Qr - F0[2]
+    rr[6] = Q6 - C6
+    rr[7] = Q7 - C7
+    rr[8] = Q8 - C8
+    rr[9] = Q9 - C9
+    # ---- mass matrix by composite rigid bodies (MODEL.md §3.1) ----
+    for a in range(10):
+        for b in range(10):
+            M[a, b] = 0.0
+    I2 = inert[0, 2]
+    I1c = Ic[1]
+    for a in range(6):
+        for b in range(6):
+            I1c[a, b] = inert[0, 1, a, b]
+    _add_child_inertia(c2, s2, r2, I2, I1c, tmp, s33)
+    if full_rotor:
+        _add_child_inertia(c4, s4, r4, inert[0, 4], I1c, tmp, s33)
+    if decoupled:
+        base = inert[0, 0]  # frozen-payload vehicle block (model.build_kernel_params)
+    else:
+        base = Ic[0]
+        for a in range(6):
+            for b in range(6):
+                base[a, b] = inert[0, 0, a, b]
+        _add_child_inertia(c1, s1, r1, I1c, base, tmp, s33)
+        if full_rotor:
+            _add_child_inertia(c3, s3, r3, inert[0, 3], base, tmp, s33)
+    # joint 2 (child of 1): M77, M67, base column 7
+    f = _col1(I2)
+    M[7, 7] = f[1]
+    g = _xf(c2, s2, r2, f)
+    M[6, 7] = M[7, 6] = g[1]
+    if not decoupled:
+        _set_column(M, 7, _xf(c1, s1, r1, g))
+    f = _col1(I1c)
+    M[6, 6] = f[1]
+    if not decoupled:
+        _set_column(M, 6, _xf(c1, s1, r1, f))
+    if full_rotor:
+        f = _col1(inert[0, 3])
+        M[8, 8] = f[1]
+        if not decoupled:
+            _set_column(M, 8, _xf(c3, s3, r3, f))
+        f = _col1(inert[0, 4])
+        M[9, 9] = f[1]
+        g = _xf(c4, s4, r4, f)
+        M[6, 9] = M[9, 6] = g[1]
+        if not decoupled:
+            _set_column(M, 9, _xf(c1, s1, r1, g))
+    for a in range(3):
+        for b in range(3):
+            M[a, b] = base[3 + a, 3 + b]
+            M[a, 3 + b] = base[3 + a, b]
+            M[3 + a, b] = base[a, 3 + b]
+            M[3 + a, 3 + b] = base[a, b]
+    # Spong rotors (paper eq 14): J_a1 beta1_dot^2 + J_a2 (alpha1_dot^2 + beta2_dot^2)
+    M[8, 8] += pf[P_J_SPONG]
+    M[9, 9] += pf[P_J_SPONG + 1]
+    M[6, 6] += pf[P_J_SPONG + 1]
+    # ---- solve M zeta_r_dot = Q - C, possibly reduced (MODEL.md §4.1, §6) ----
+    zdd = xd[11:21]
+    n_red = iw[I_N_RED]
     if iw[I_E_IDENTITY] == 1:
-        # Spong rotors leave the motor rows diagonal (M_beta_beta = J_a, no cross terms):
-        # solve the 8x8 vehicle+link block and the motors separately
-        ns = 10 if iw[I_ROTOR_FULL] == 1 else 8
-        for a in range(10):
-            rr[a] = w.Qj[a] - w.C[a]
+        # Spong rotors leave the motor rows diagonal: solve the 8x8 block, then the motors
+        ns = 10 if full_rotor else 8
         for a in range(ns):
             for b in range(ns):
                 Mr[a, b] = M[a, b]
-        if not _cholesky_solve(Mr, rr, ns, w.dinv):
+        if not _cholesky_solve(Mr, rr, ns, dinv):
             return -1
         for a in range(ns, 10):
             rr[a] = rr[a] / M[a, a]
         for a in range(10):
             zdd[a] = rr[a]
     else:
-        # reduced system E^T M E zr = E^T (Q - C), zeta_dot = E zr (MODEL.md §4.1)
-        for a in range(n):
-            acc = 0.0
+        # E^T M E zr = E^T (Q - C), zeta_dot = E zr; every column of E has one or two
+        # nonzeros (a velocity, or a link rate with its geared motor rate N alpha_dot)
+        for a in range(n_red):
+            k1 = k2 = -1
             for k in range(10):
-                acc += E[k, a] * (w.Qj[k] - w.C[k])
-            rr[a] = acc
-            for b in range(n):
-                acc = 0.0
+                if er[k, a] != 0.0:
+                    if k1 < 0:
+                        k1 = k
+                    else:
+                        k2 = k
+            idx_a1, idx_a2 = k1, k2
+            for b in range(a, n_red):
+                m1 = m2 = -1
                 for k in range(10):
-                    ek = E[k, a]
-                    if ek != 0.0:
-                        for m in range(10):
-                            acc += ek * M[k, m] * E[m, b]
+                    if er[k, b] != 0.0:
+                        if m1 < 0:
+                            m1 = k
+                        else:
+                            m2 = k
+                acc = er[idx_a1, a] * er[m1, b] * M[idx_a1, m1]
+                if m2 >= 0:
+                    acc += er[idx_a1, a] * er[m2, b] * M[idx_a1, m2]
+                if idx_a2 >= 0:
+                    acc += er[idx_a2, a] * er[m1, b] * M[idx_a2, m1]
+                    if m2 >= 0:
+                        acc += er[idx_a2, a] * er[m2, b] * M[idx_a2, m2]
                 Mr[a, b] = acc
-        if not _cholesky_solve(Mr, rr, n, w.dinv):
+                Mr[b, a] = acc
+            acc = er[idx_a1, a] * rr[idx_a1]
+            if idx_a2 >= 0:
+                acc += er[idx_a2, a] * rr[idx_a2]
+            zdd[a] = acc
+        for a in range(n_red):
+            rr[a] = zdd[a]
+        if not _cholesky_solve(Mr, rr, n_red, dinv):
             return -1
         for k in range(10):
             acc = 0.0
-            for a in range(n):
-                acc += E[k, a] * rr[a]
+            for a in range(n_red):
+                acc += er[k, a] * rr[a]
             zdd[k] = acc
-    R = w.R
-    # kinematics: p_dot = R nu_lin; q_dot = 1/2 q (x) (0, omega)
+    # ---- kinematics (MODEL.md §2) ----
     vx, vy, vz = x[11], x[12], x[13]
-    for k in range(3):
-        xd[k] = R[k, 0] * vx + R[k, 1] * vy + R[k, 2] * vz
-    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     wx, wy, wz = x[14], x[15], x[16]
+    xd[0] = R00 * vx + R01 * vy + R02 * vz
+    xd[1] = R10 * vx + R11 * vy + R12 * vz
+    xd[2] = R20 * vx + R21 * vy + R22 * vz
+    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     xd[3] = 0.5 * (-qx * wx - qy * wy - qz * wz)
     xd[4] = 0.5 * (qw * wx + qy * wz - qz * wy)
     xd[5] = 0.5 * (qw * wy + qz * wx - qx * wz)
@@ -696,30 +688,27 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     xd[9] = x[19]
     xd[10] = x[20]
     # zeta_dot = zeta_r_dot - [omega x R^T V_c; 0]  (constant current, MODEL.md §3.2)
-    for k in range(10):
-        xd[11 + k] = zdd[k]
-    if iw[I_COUPLING] != FIXED_BASE:
-        vcx = vx - w.V[0, 3]
-        vcy = vy - w.V[0, 4]
-        vcz = vz - w.V[0, 5]
-        cx, cy, cz = _cross(wx, wy, wz, vcx, vcy, vcz)
-        xd[11] -= cx
-        xd[12] -= cy
-        xd[13] -= cz
-    xd[21] = zdot[0]
-    xd[22] = zdot[1]
-    xd[23] = phase_rate[0]
-    xd[24] = phase_rate[1]
-    xd[25] = phase_rate[2]
+    aux[4] = aux[5] = aux[6] = 0.0
+    if not fixed:
+        aux[4] = wy * vcz - wz * vcy
+        aux[5] = wz * vcx - wx * vcz
+        aux[6] = wx * vcy - wy * vcx
+        xd[11] -= aux[4]
+        xd[12] -= aux[5]
+        xd[13] -= aux[6]
+    xd[21] = zd1
+    xd[22] = zd2
+    xd[23] = rate0
+    xd[24] = rate1
+    xd[25] = rate2
     return 0
 
 
-@njit(cache=True, error_model='numpy')
+@_jit
 def _check(x: np.ndarray) -> int:
-    """Index of the first non-finite or absurd entry of x, or -1."""
+    """Return the index of the first non-finite or absurd entry of x, or -1."""
     for k in range(x.shape[0]):
-        v = x[k]
-        if not (abs(v) < STATE_LIMIT):
+        if not abs(x[k]) < STATE_LIMIT:
             return k
     return -1
 
@@ -728,13 +717,13 @@ def _check(x: np.ndarray) -> int:
 def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
           hsl: np.ndarray, er: np.ndarray, x: np.ndarray, u: np.ndarray, t0: float, dt: float,
           n: int, out: np.ndarray) -> tuple[int, int, float]:
-    """n classical RK4 steps with zero-order hold on u; result in ``out``.
+    """Take n classical RK4 steps with zero-order hold on u; the result goes to ``out``.
 
-    Returns (status, index, time): status 0 ok, 1 non-finite/absurd state ``index`` at
+    Returns (status, index, time): status 0 ok, 1 non-finite or absurd state ``index`` at
     ``time``, 2 mass matrix not positive definite at ``time``.  The quaternion is
     renormalised after every step (MODEL.md §9).
     """
-    w = make_work()
+    M, Mr, Ic, tmp, s33, dinv, rr, aux = make_workspace()
     nx = x.shape[0]
     ks = np.empty((4, nx))
     xt = np.empty(nx)
@@ -750,11 +739,11 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
                 ts = t
             else:
                 h = dt if stage == 3 else 0.5 * dt
-                kp = ks[stage - 1]
                 for k in range(nx):
-                    xt[k] = out[k] + h * kp[k]
+                    xt[k] = out[k] + h * ks[stage - 1, k]
                 ts = t + h
-            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, u, w, ks[stage]) != 0:
+            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, u, M, Mr, Ic, tmp, s33, dinv,
+                        rr, aux, ks[stage]) != 0:
                 return 2, -1, t
         for k in range(nx):
             out[k] += dt / 6.0 * (ks[0, k] + 2.0 * ks[1, k] + 2.0 * ks[2, k] + ks[3, k])
@@ -773,24 +762,31 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
 def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
              hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
              xd: np.ndarray, mass: np.ndarray, aux: np.ndarray) -> int:
-    """One right-hand side with a fresh workspace; also returns M (10x10) and aux.
+    """Evaluate one right-hand side and also return M (10x10) and aux; status as rhs_into.
 
     aux: [tau_joint1, tau_joint2, zeta_r_dot (10)]; for rigid joints tau_joint is the
-    constraint torque N (Q_beta - C_beta - (M zeta_dot)_beta) (MODEL.md §4.1).
+    constraint torque N (Q_beta - C_beta - (M zeta_dot)_beta) (MODEL.md §4.1), computed from
+    the motor rows without the joint term.
     """
-    w = make_work()
-    st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u, w, xd)
+    M, Mr, Ic, tmp, s33, dinv, rr, ws = make_workspace()
+    st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u, M, Mr, Ic, tmp, s33, dinv, rr, ws, xd)
     for a in range(10):
         for b in range(10):
-            mass[a, b] = w.M[a, b]
-        aux[2 + a] = w.zdd[a]
-    aux[0] = w.aux[0]
-    aux[1] = w.aux[1]
+            mass[a, b] = M[a, b]
+        aux[2 + a] = xd[11 + a]
+    for a in range(3):
+        aux[2 + a] += ws[4 + a]  # back to the relative acceleration zeta_r_dot
+    aux[0] = ws[0]
+    aux[1] = ws[1]
     if iw[I_JOINT] == RIGID and st == 0:
         for n in range(2):
             r = 8 + n
-            acc = 0.0
+            bd = x[19 + n]
+            qb = u[6 + n] - pf[P_C_BETA + n] * bd
+            if iw[I_FRICTION] == 1:
+                qb -= friction_torque(pf, bd)
+            acc = ws[2 + n]  # rotor bias C_beta (full rotors), 0 for Spong rotors
             for b in range(10):
-                acc += w.M[r, b] * w.zdd[b]
-            aux[n] = pf[P_N] * (w.Qj[r] - w.C[r] - acc)
+                acc += M[r, b] * aux[2 + b]
+            aux[n] = pf[P_N] * (qb - acc)
     return st
