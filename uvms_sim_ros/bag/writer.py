@@ -356,14 +356,23 @@ class BagRecorder:
         if not self._dirty or self._writer is None or self._writer.storage is None:
             return
         storage = self._writer.storage
+        # rosbags (0.11) has no public flush: these are its storage writers' own attributes.
+        # Without them (another rosbags version) recording goes on, only without the periodic
+        # durability (flushes stays 0).
         if self.storage == 'mcap':
-            if storage.chunk.msgs:
+            chunk, bio = getattr(storage, 'chunk', None), getattr(storage, 'bio', None)
+            if chunk is None or bio is None or not hasattr(storage, 'close_chunk'):
+                return
+            if chunk.msgs:
                 storage.close_chunk()
-            storage.bio.flush()
+            bio.flush()
             if self.fsync:
-                os.fsync(storage.bio.fileno())
+                os.fsync(bio.fileno())
         else:
-            storage.conn.commit()
+            conn = getattr(storage, 'conn', None)
+            if conn is None:
+                return
+            conn.commit()
         self._dirty = False
         self.flushes += 1
 
