@@ -6,20 +6,19 @@ import math
 
 import numpy as np
 import pytest
-
-from uvms_sim_ros.model import UVMSModel, load_params
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.model import quat_to_rot
 from uvms_sim_ros.model.reference import integrate_reference, integrate_rk4
 
 #: switches that remove every dissipative and active element (MODEL.md §9.1)
-CONSERVATIVE = dict(hull_damping=[0.0] * 6, quadratic_drag=False, viv_hull=False,
-                    viv_links=False, friction=False, c_j=0.0, c_alpha=[0.0, 0.0],
-                    c_beta=[0.0, 0.0], hull_added_mass_coriolis=True, joint='torsional')
+CONSERVATIVE = {'hull_damping': [0.0] * 6, 'quadratic_drag': False, 'viv_hull': False,
+                'viv_links': False, 'friction': False, 'c_j': 0.0, 'c_alpha': [0.0, 0.0],
+                'c_beta': [0.0, 0.0], 'hull_added_mass_coriolis': True, 'joint': 'torsional'}
 
 
 def _excited_state(model):
-    """A state with every velocity nonzero, arm off its rest angle, vehicle tilted."""
+    """Return a state with every velocity nonzero and the joints deflected."""
     x = model.initial_state()
     x[L.NU] = [0.05, -0.03, 0.02, 0.1, -0.08, 0.12]
     x[L.ALPHA_DOT] = [0.4, -0.6]
@@ -29,12 +28,12 @@ def _excited_state(model):
 
 
 @pytest.mark.parametrize('extra', [
-    dict(),
-    dict(rotor='full'),
-    dict(N=10.0),
-    dict(coupling='km', k_m=0.1, hull_added_mass_coriolis=True),
-    dict(joint='hysteretic', bw_sigma=1.0),
-    dict(link_buoyancy='geometric', vehicle_buoyancy='geometric'),
+    {},
+    {'rotor': 'full'},
+    {'N': 10.0},
+    {'coupling': 'km', 'k_m': 0.1, 'hull_added_mass_coriolis': True},
+    {'joint': 'hysteretic', 'bw_sigma': 1.0},
+    {'link_buoyancy': 'geometric', 'vehicle_buoyancy': 'geometric'},
 ])
 def test_energy_is_conserved_without_dissipation(extra):
     p = load_params(overrides={**CONSERVATIVE, **extra})

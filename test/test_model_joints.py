@@ -7,10 +7,9 @@ import math
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-
-from uvms_sim_ros.model import UVMSModel, load_params
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model import load_params, UVMSModel
 
 
 def test_stribeck_friction_is_passive_and_odd():

@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
 from uvms_sim_ros.errors import DivergenceError
-from uvms_sim_ros.model import UVMSModel, load_params
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.reference import integrate_reference
 
 

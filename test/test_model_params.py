@@ -6,11 +6,10 @@ import dataclasses
 import math
 
 import pytest
-import yaml
-
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model import PARAM_SCHEMA, UVMSParams, load_params
+from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSParams
 from uvms_sim_ros.paths import config_file
+import yaml
 
 
 def test_defaults_are_table_one_and_model_md_section_seven():

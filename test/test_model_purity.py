@@ -3,9 +3,9 @@
 """The model package is pure numerics: no rclpy or rosbags import (docs/STYLE, point 1)."""
 
 import ast
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 MODEL_DIR = Path(__file__).resolve().parents[1] / 'uvms_sim_ros' / 'model'
 FORBIDDEN = ('rclpy', 'rosbags', 'rosidl', 'std_msgs', 'geometry_msgs', 'sensor_msgs')

@@ -1,16 +1,20 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Structure of the model: mass matrix, textbook blocks, kinematics, frames (MODEL.md §1-§3, §9.5-6)."""
+"""Model structure: mass matrix, textbook blocks, kinematics, frames (MODEL.md §1-3, §9.5-6)."""
 
 import math
 
 import numpy as np
 import pytest
-
-from uvms_sim_ros.model import UVMSModel, load_params
 from uvms_sim_ros.model import layout as L
-from uvms_sim_ros.model.model import (euler_to_quat, geometry, quat_to_rot, rot_to_euler,
-                                      rot_to_quat_xyzw)
+from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.model import (
+    euler_to_quat,
+    geometry,
+    quat_to_rot,
+    rot_to_euler,
+    rot_to_quat_xyzw,
+)
 
 
 def _state(model, alpha, rng=None):

@@ -7,7 +7,7 @@ Pure numerics: no rclpy, no rosbags (test/test_model_purity.py guards it).
 
 from uvms_sim_ros.model.layout import INPUT_NAMES, NX, OUTPUT_COLUMNS, STATE_NAMES
 from uvms_sim_ros.model.model import Outputs, UVMSModel
-from uvms_sim_ros.model.params import PARAM_SCHEMA, ParamSpec, UVMSParams, load_params
+from uvms_sim_ros.model.params import load_params, PARAM_SCHEMA, ParamSpec, UVMSParams
 
 __all__ = ['INPUT_NAMES', 'NX', 'OUTPUT_COLUMNS', 'PARAM_SCHEMA', 'STATE_NAMES', 'Outputs',
            'ParamSpec', 'UVMSModel', 'UVMSParams', 'load_params']

@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
@@ -113,7 +113,6 @@ INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', '
              'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity')
 
 
-
 # ---- spatial algebra on 6-tuples [angular; linear] --------------------------------------
 
 @_jit
@@ -169,22 +168,22 @@ def _sub(a: Vec6, b: Vec6) -> Vec6:
 
 
 @_jit
-def _mv(I: np.ndarray, m: Vec6) -> Vec6:
-    """Return I m for a 6x6 array I and a 6-tuple m."""
+def _mv(In: np.ndarray, m: Vec6) -> Vec6:
+    """Return In m for a 6x6 array In and a 6-tuple m."""
     m0, m1, m2, m3, m4, m5 = m
     return (
-        I[0, 0] * m0 + I[0, 1] * m1 + I[0, 2] * m2
-        + I[0, 3] * m3 + I[0, 4] * m4 + I[0, 5] * m5,
-        I[1, 0] * m0 + I[1, 1] * m1 + I[1, 2] * m2
-        + I[1, 3] * m3 + I[1, 4] * m4 + I[1, 5] * m5,
-        I[2, 0] * m0 + I[2, 1] * m1 + I[2, 2] * m2
-        + I[2, 3] * m3 + I[2, 4] * m4 + I[2, 5] * m5,
-        I[3, 0] * m0 + I[3, 1] * m1 + I[3, 2] * m2
-        + I[3, 3] * m3 + I[3, 4] * m4 + I[3, 5] * m5,
-        I[4, 0] * m0 + I[4, 1] * m1 + I[4, 2] * m2
-        + I[4, 3] * m3 + I[4, 4] * m4 + I[4, 5] * m5,
-        I[5, 0] * m0 + I[5, 1] * m1 + I[5, 2] * m2
-        + I[5, 3] * m3 + I[5, 4] * m4 + I[5, 5] * m5)
+        In[0, 0] * m0 + In[0, 1] * m1 + In[0, 2] * m2
+        + In[0, 3] * m3 + In[0, 4] * m4 + In[0, 5] * m5,
+        In[1, 0] * m0 + In[1, 1] * m1 + In[1, 2] * m2
+        + In[1, 3] * m3 + In[1, 4] * m4 + In[1, 5] * m5,
+        In[2, 0] * m0 + In[2, 1] * m1 + In[2, 2] * m2
+        + In[2, 3] * m3 + In[2, 4] * m4 + In[2, 5] * m5,
+        In[3, 0] * m0 + In[3, 1] * m1 + In[3, 2] * m2
+        + In[3, 3] * m3 + In[3, 4] * m4 + In[3, 5] * m5,
+        In[4, 0] * m0 + In[4, 1] * m1 + In[4, 2] * m2
+        + In[4, 3] * m3 + In[4, 4] * m4 + In[4, 5] * m5,
+        In[5, 0] * m0 + In[5, 1] * m1 + In[5, 2] * m2
+        + In[5, 3] * m3 + In[5, 4] * m4 + In[5, 5] * m5)
 
 
 @_jit
@@ -288,7 +287,7 @@ def friction_torque(pf: np.ndarray, w: float) -> float:
 @_jit
 def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float,
                  z: float) -> tuple[float, float]:
-    """Transmitted joint torque tau_n and dz/dt (eqs 17-20 corrected, MODEL.md §4.2-4.3)."""
+    """Return the transmitted joint torque tau_n and dz/dt (eqs 17-20 corrected, §4.2-4.3)."""
     if iw[I_JOINT] == TORSIONAL:
         return pf[P_K_L] * delta + pf[P_C_J] * ddelta, 0.0
     if iw[I_JOINT] == HYSTERETIC:
@@ -324,7 +323,7 @@ def _rot_block(c: float, s: float, Y: np.ndarray, i0: int, j0: int, W: np.ndarra
 @_jit
 def _add_child_inertia(c: float, s: float, r: np.ndarray, Ic: np.ndarray, out: np.ndarray,
                        tmp: np.ndarray, s33: np.ndarray) -> None:
-    """out += X^T Ic X for X = rot(R_y(gamma)^T) xlt(r), by 3x3 blocks (Featherstone 2.66).
+    """Add X^T Ic X to out for X = rot(R_y(gamma)^T) xlt(r), by 3x3 blocks (Featherstone 2.66).
 
     Rotate each block, then shift by r: with S = S(r) and the rotated blocks A, B, C,
     [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].
@@ -347,7 +346,6 @@ def _add_child_inertia(c: float, s: float, r: np.ndarray, Ic: np.ndarray, out: n
             out[i, 3 + j] += tr
             out[3 + j, i] += tr
             out[3 + i, 3 + j] += tmp[3 + i, 3 + j]
-
 
 
 @_jit
@@ -386,7 +384,7 @@ def _cholesky_solve(A: np.ndarray, b: np.ndarray, n: int, dinv: np.ndarray) -> b
 
 @_jit
 def _set_column(M: np.ndarray, q: int, g: Vec6) -> None:
-    """Write a base-coordinate force g = [n; f] as column/row q of M's vehicle rows (zeta order)."""
+    """Write a base-coordinate force g = [n; f] as column and row q of M (zeta order)."""
     M[0, q] = M[q, 0] = g[3]
     M[1, q] = M[q, 1] = g[4]
     M[2, q] = M[q, 2] = g[5]
@@ -396,9 +394,9 @@ def _set_column(M: np.ndarray, q: int, g: Vec6) -> None:
 
 
 @_jit
-def _col1(I: np.ndarray) -> Vec6:
-    """Column 1 of a 6x6 inertia: I S for the joint axis S = [e_y; 0]."""
-    return (I[0, 1], I[1, 1], I[2, 1], I[3, 1], I[4, 1], I[5, 1])
+def _col1(In: np.ndarray) -> Vec6:
+    """Return column 1 of a 6x6 inertia: In S for the joint axis S = [e_y; 0]."""
+    return (In[0, 1], In[1, 1], In[2, 1], In[3, 1], In[4, 1], In[5, 1])
 
 
 #: length of the ``aux`` workspace of :func:`rhs_into`: tau_joint (2), rotor bias C_beta (2),
@@ -539,7 +537,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
             Q6, Q8, zd1, tau1 = qa, qb, zd, tau
         else:
             Q7, Q9, zd2, tau2 = qa, qb, zd, tau
-    Qp = Qq = Qr = 0.0
+    Qq = Qr = 0.0
     if coupling == KM:
         theta = -math.asin(min(1.0, max(-1.0, R20)))
         phi = math.atan2(R21, R22)

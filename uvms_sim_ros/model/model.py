@@ -10,12 +10,11 @@ reduction) and wraps the kernels with validation and errors.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import NamedTuple
 
 import numpy as np
-
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
@@ -34,7 +33,7 @@ def rot_y(gamma: float) -> np.ndarray:
 
 
 def euler_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of R = R_z(psi) R_y(theta) R_x(phi) (eq 5, ZYX)."""
+    """Return the unit quaternion (w, x, y, z) of R = R_z(psi) R_y(theta) R_x(phi) (eq 5)."""
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
     cy, sy = math.cos(psi / 2), math.sin(psi / 2)
@@ -90,7 +89,7 @@ def spatial_inertia(mass: float, com: np.ndarray, I_com: np.ndarray) -> np.ndarr
 
 
 def shift_inertia(I_b: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """A general 6x6 inertia given at point b (same axes) expressed at the origin: X^T I_b X."""
+    """Express a 6x6 inertia given at point b (same axes) at the origin: X^T I_b X."""
     X = np.eye(6)
     X[3:, :3] = -_skew(b)
     return X.T @ I_b @ X
@@ -214,13 +213,14 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     hs_rows = [[*p.r_g, -geo.weight], [*p.r_b, geo.buoyancy]]
     hsl = _link_hydrostatics(p)
     er = _reduction(p)
-    ints = dict(
-        coupling=_COUPLING[p.coupling], joint=_JOINT[p.joint], rotor_full=int(p.rotor == 'full'),
-        gear_paper=int(p.gear == 'paper'), hydro=int(p.hydrodynamics),
-        drag=int(p.quadratic_drag and p.hydrodynamics), viv_hull=int(p.viv_hull),
-        viv_links=int(p.viv_links), viv_paper=int(p.viv_formula == 'paper'),
-        friction=int(p.friction), bw_abs=int(p.bw_variant == 'paper_abs'),
-        n_red=er.shape[1], e_identity=int(er.shape[1] == 10))
+    ints = {
+        'coupling': _COUPLING[p.coupling], 'joint': _JOINT[p.joint],
+        'rotor_full': int(p.rotor == 'full'), 'gear_paper': int(p.gear == 'paper'),
+        'hydro': int(p.hydrodynamics), 'drag': int(p.quadratic_drag and p.hydrodynamics),
+        'viv_hull': int(p.viv_hull), 'viv_links': int(p.viv_links),
+        'viv_paper': int(p.viv_formula == 'paper'), 'friction': int(p.friction),
+        'bw_abs': int(p.bw_variant == 'paper_abs'), 'n_red': er.shape[1],
+        'e_identity': int(er.shape[1] == 10)}
     iw = np.array([ints[n] for n in K.INT_NAMES], dtype=np.int64)
     values = dict(p.to_dict())
     values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
@@ -399,7 +399,9 @@ class UVMSModel:
             ee_quaternion=rot_to_quat_xyzw(Re))
 
     def energy(self, x: np.ndarray) -> float:
-        """Mechanical energy (J): 1/2 zeta^T M zeta + joint storage + k_m + hydrostatics.
+        """Return the mechanical energy in J: kinetic, joint storage, k_m and hydrostatic.
+
+        Kinetic energy 1/2 zeta^T M zeta.
 
         Joint storage: torsional 1/2 k delta^2; Bouc-Wen 1/2 sigma K delta^2 +
         (1 - sigma) K z^2 / (2A) (constant K, MODEL.md §4.3).  Hydrostatic potential

@@ -12,10 +12,10 @@ file, so the node's ``--params-file`` and the offline tools read the same number
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Mapping
+import dataclasses
 from dataclasses import dataclass
+import math
 from pathlib import Path
 from typing import Any
 

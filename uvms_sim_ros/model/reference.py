@@ -12,7 +12,6 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
-
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.model import UVMSModel
@@ -30,7 +29,13 @@ def integrate_reference(model: UVMSModel, x0: np.ndarray, t_eval: np.ndarray,
     Raises DivergenceError if the solver fails or the state leaves the finite range.
     """
     t_eval = np.asarray(t_eval, dtype=float)
-    ufun: InputFn = u if callable(u) else (lambda _t, _u=np.asarray(u, float): _u)
+    if callable(u):
+        ufun: InputFn = u
+    else:
+        u_const = np.asarray(u, float)
+
+        def ufun(_t: float) -> np.ndarray:
+            return u_const
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
         return model.rhs(t, x, ufun(t))

@@ -7,9 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from uvms_sim_ros.errors import ConfigError
+import yaml
 
 
 class LineDict(dict):  # type: ignore[type-arg]
