@@ -30,6 +30,9 @@ REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'
 #: 100..219), so that concurrent test runs never see each other
 DOMAIN = 50 + os.getpid() % 40
 WAIT = 30.0
+#: bound for a node subprocess to publish: a cold numba cache (model kernels edited) costs
+#: ~25 s of compilation on the 2-core machine
+STARTUP = 120.0
 
 #: replay into a live node: commands that reach the node one control period (10 ms) later
 #: than in the recording (DDS latency under load) shift the response by up to ~5 mm / 20 mrad
@@ -209,7 +212,7 @@ def test_node_hard_kill_bag_readable(tmp_path, ros_domain):
     executor = SingleThreadedExecutor(context=ros_domain)
     executor.add_node(node)
     try:
-        deadline = time.monotonic() + WAIT
+        deadline = time.monotonic() + STARTUP
         while time.monotonic() < deadline and (not last or last[-1] < 2.0):
             executor.spin_once(timeout_sec=0.05)
         assert last and last[-1] >= 2.0, 'no /clock from the node'
