@@ -141,3 +141,19 @@ def test_pure_surge_without_hull_ca_stays_in_the_vertical_plane():
     assert out.position[0] > 1.0
     assert abs(out.position[1]) < 1e-12 and abs(out.euler[0]) < 1e-12
     assert abs(out.euler[2]) < 1e-12
+
+
+def test_step_seq_equals_stepping_row_by_row():
+    model = UVMSModel(load_params())
+    x0 = model.initial_state()
+    us = np.array([_drive(k * model.dt_default) for k in range(50)])
+    x = x0
+    for k, row in enumerate(us):
+        x = model.step(x, row, k * model.dt_default)
+    assert np.array_equal(model.step_seq(x0, us, 0.0), x)
+    assert np.array_equal(model.step_n(x0, us[0], 0.0, None, 7),
+                          model.step_seq(x0, np.repeat(us[:1], 7, axis=0), 0.0))
+    bad = us.copy()
+    bad[3, 9] = np.nan
+    with pytest.raises(ValueError, match='current_y at row 3'):
+        model.step_seq(x0, bad, 0.0)

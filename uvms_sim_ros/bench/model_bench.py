@@ -162,7 +162,7 @@ def _model_cases(joint: str, sizes: Sizes, period: float,
             noop(*kp, t_m, xm, u, xd, mass, aux)
 
     def inloop() -> None:
-        status = rk4_n(*kp, x0, u, 0.0, dt, sizes.inloop_steps, out)[0]
+        status = rk4_n(*kp, x0, u.reshape(1, -1), 0.0, dt, sizes.inloop_steps, out)[0]
         if status != 0:
             raise RuntimeError(f'{joint}: rk4_n status {status} in the benchmark run')
 

@@ -713,9 +713,12 @@ def _check(x: np.ndarray) -> int:
 
 @_jit
 def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-          hsl: np.ndarray, er: np.ndarray, x: np.ndarray, u: np.ndarray, t0: float, dt: float,
+          hsl: np.ndarray, er: np.ndarray, x: np.ndarray, us: np.ndarray, t0: float, dt: float,
           n: int, out: np.ndarray) -> tuple[int, int, float]:
-    """Take n classical RK4 steps with zero-order hold on u; the result goes to ``out``.
+    """Take n classical RK4 steps with zero-order hold on the input; the result goes to ``out``.
+
+    us: (m, 11) inputs; step k holds row min(k, m - 1), so one row holds u for all n steps
+    and n rows give one input per step.
 
     Returns (status, index, time): status 0 ok, 1 non-finite or absurd state ``index`` at
     ``time``, 2 mass matrix not positive definite at ``time``.  The quaternion is
@@ -728,7 +731,9 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
     for k in range(nx):
         out[k] = x[k]
     t = t0
+    last = us.shape[0] - 1
     for step in range(n):
+        u = us[min(step, last)]
         # one call site for the four stages keeps the compiled code small
         for stage in range(4):
             if stage == 0:

@@ -359,11 +359,35 @@ class UVMSModel:
         Raises DivergenceError naming the first bad state component and the time.
         """
         x, u = self._check_inputs(x, u)
+        return self._advance(x, u.reshape(1, L.NU_INPUT), t, dt, int(n))
+
+    def step_seq(self, x: np.ndarray, us: np.ndarray, t: float,
+                 dt: float | None = None) -> np.ndarray:
+        """Advance len(us) RK4 steps, step k holding input row us[k] (shape (n, 11)).
+
+        One call for a whole sampled input profile (for example a sine evaluated at the start
+        of every step): the same result as calling :meth:`step` per row, without the per-call
+        overhead.
+        """
+        us = np.ascontiguousarray(us, dtype=float)
+        if us.ndim != 2 or us.shape[1] != L.NU_INPUT or us.shape[0] == 0:
+            raise ValueError(f'inputs must have shape (n, {L.NU_INPUT}), got {us.shape}')
+        bad = np.argwhere(~np.isfinite(us))
+        if bad.size:
+            k, j = (int(v) for v in bad[0])
+            raise ValueError(f'input {L.INPUT_NAMES[j]} at row {k} = {us[k, j]!r} is not finite')
+        x, _ = self._check_inputs(x, us[0])
+        return self._advance(x, us, t, dt, us.shape[0])
+
+    def _advance(self, x: np.ndarray, us: np.ndarray, t: float, dt: float | None,
+                 n: int) -> np.ndarray:
         h = self.dt_default if dt is None else float(dt)
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f'step dt = {dt!r} s must be positive and finite')
+        if n < 0:
+            raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)
-        status, idx, tf = K.rk4_n(*self.kp, x, u, float(t), h, int(n), out)
+        status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out)
         if status == 1:
             raise DivergenceError(state_name=L.STATE_NAMES[idx], time=tf, value=float(out[idx]))
         if status == 2:

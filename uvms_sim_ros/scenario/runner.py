@@ -6,9 +6,9 @@ Timing [R]. The physics step is ``dt`` (scenario ``dt``, else the parameter ``dt
 output period 1/output_rate must be a whole number ``n`` of physics steps. Inputs are held
 constant over each physics step (zero-order hold) at their value at the **start** of the
 step, u_k = u(k dt). Within one output period the runner evaluates all channels at the ``n``
-step start times at once (vectorised), groups consecutive steps with identical inputs and
-hands each group to ``UVMSModel.step_n`` -- one call per output period for constant and step
-inputs, one call per physics step only where an input really varies (sine, ramp, table).
+step start times at once (vectorised) and hands the block to ``UVMSModel.step_seq`` (one
+input row per physics step) -- one compiled call per output period whatever the profile;
+scenarios whose inputs are constant everywhere use ``UVMSModel.step_n``.
 Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. floor(T rate).
 """
 
@@ -148,14 +148,11 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
                 t_k = (step0 + k_offsets) * dt
                 u_block = np.stack([np.asarray(p.value(t_k), dtype=float) for p in profiles],
                                    axis=1)
-                for a, count in _groups(u_block):
-                    t_a = (step0 + a) * dt
-                    if recorder is not None:
+                if recorder is not None:
+                    for a, _count in _groups(u_block):
                         recorder.inputs(step0 + a, u_block[a])
-                    if count == 1:
-                        x = model.step(x, u_block[a], t_a, dt)
-                    else:
-                        x = model.step_n(x, u_block[a], t_a, dt, count)
+                # one compiled call for the whole output period, one input row per step
+                x = model.step_seq(x, u_block, t_i, dt)
         except DivergenceError as exc:
             raise DivergenceError(f'scenario {scenario.name!r} variant {variant.name!r}: {exc}',
                                   exc.state_name, exc.time, exc.value) from exc
