@@ -10,7 +10,6 @@ the current speed, the terminal speed and the static angle.
 """
 
 import pytest
-
 from uvms_sim_ros.scenario.checks import run_checks
 from uvms_sim_ros.scenario.loader import available, load_scenario
 from uvms_sim_ros.scenario.runner import run_scenario

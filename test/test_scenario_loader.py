@@ -5,7 +5,6 @@
 import textwrap
 
 import pytest
-
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.scenario.loader import available, load_scenario, loads_scenario
 from uvms_sim_ros.scenario.profiles import Sine, Step

@@ -2,14 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """Input profiles of scenarios: values, vectorisation, constancy and validation."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
-
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.scenario.profiles import (Constant, profile_from_mapping, Ramp, Sine, Step,
-                                            Table)
+from uvms_sim_ros.scenario.profiles import Constant, profile_from_mapping, Ramp, Sine, Step, Table
 
 
 def test_constant_scalar_and_vector():
@@ -78,6 +77,6 @@ def test_bad_profiles_rejected_by_name(spec, words):
 
 def test_profiles_are_frozen():
     p = Step(t0=1.0, before=0.0, after=1.0)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         p.t0 = 2.0
     assert Ramp(0.0, 1.0, 0.0, 1.0).to_mapping()['to'] == 1.0

@@ -6,14 +6,17 @@ import io
 
 import numpy as np
 import pytest
-
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import INPUT_NAMES, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.scenario.checks import run_checks
 from uvms_sim_ros.scenario.cli import main, ProgressBar
 from uvms_sim_ros.scenario.loader import loads_scenario
-from uvms_sim_ros.scenario.runner import run_scenario, run_variant, steps_per_sample, \
-    variant_params
+from uvms_sim_ros.scenario.runner import (
+    run_scenario,
+    run_variant,
+    steps_per_sample,
+    variant_params,
+)
 
 BASE = """\
 name: zoh

@@ -6,7 +6,14 @@
 ``report.md``. See docs/SCENARIOS.md.
 """
 
-from uvms_sim_ros.scenario.profiles import (Constant, Profile, profile_from_mapping, Ramp,
-                                            Sine, Step, Table)
+from uvms_sim_ros.scenario.profiles import (
+                                            Constant,
+                                            Profile,
+                                            profile_from_mapping,
+                                            Ramp,
+                                            Sine,
+                                            Step,
+                                            Table,
+)
 
 __all__ = ['Constant', 'Profile', 'Ramp', 'Sine', 'Step', 'Table', 'profile_from_mapping']

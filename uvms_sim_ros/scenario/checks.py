@@ -11,13 +11,13 @@ change is meant.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 import inspect
 import math
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.errors import ConfigError
 
 # Vehicle pose and twist columns (the "all vehicle states" of Figs 7a and 9).

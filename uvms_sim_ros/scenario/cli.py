@@ -11,11 +11,11 @@ scenario or argument.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 import shutil
 import sys
 import time
-from typing import Optional, Sequence
 
 from uvms_sim_ros.errors import ConfigError, DivergenceError, UVMSError
 
@@ -79,7 +79,7 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def run_one(scenario, out: Path, duration: Optional[float], bar: ProgressBar, *,
+def run_one(scenario, out: Path, duration: float | None, bar: ProgressBar, *,
             plot: bool = True, bag: bool = False):
     """Run, save, plot and check one scenario; return its ScenarioOutcome."""
     from uvms_sim_ros.scenario.checks import run_checks
@@ -110,7 +110,7 @@ def run_one(scenario, out: Path, duration: Optional[float], bar: ProgressBar, *,
     return ScenarioOutcome(run, checks, png, tuple(csvs), time.perf_counter() - t0)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit status."""
     args = _parser().parse_args(argv)
     try:

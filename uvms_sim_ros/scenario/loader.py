@@ -4,9 +4,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 import functools
 from pathlib import Path
-from typing import Mapping, Union
 
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import INPUT_NAMES, load_params
@@ -53,7 +53,7 @@ def _validate_overrides(preset: str, overrides: Mapping) -> None:
     _base_params(preset, _stamp(preset)).replace(**dict(overrides))
 
 
-def resolve(name_or_path: Union[str, Path]) -> Path:
+def resolve(name_or_path: str | Path) -> Path:
     """Return the scenario file for a shipped scenario name or a path to a YAML file."""
     p = Path(name_or_path)
     if p.suffix in ('.yaml', '.yml') or p.exists():
@@ -67,7 +67,7 @@ def resolve(name_or_path: Union[str, Path]) -> Path:
                       f'the shipped scenarios {available()} in {scenarios_dir()}')
 
 
-def load_scenario(name_or_path: Union[str, Path]) -> Scenario:
+def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load and validate a scenario by shipped name (e.g. ``fig4a``) or by file path."""
     path = resolve(name_or_path)
     raw = load_yaml(path)

@@ -16,9 +16,7 @@ import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
-
 import numpy as np  # noqa: E402
-
 from uvms_sim_ros.scenario.schema import QUANTITIES  # noqa: E402
 
 ANGLES = ('phi', 'theta', 'psi')

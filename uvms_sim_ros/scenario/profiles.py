@@ -23,15 +23,15 @@ YAML forms (see ``profile_from_mapping``)::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 import math
-from typing import Any, Mapping, Union
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.errors import ConfigError
 
-TimeLike = Union[float, np.ndarray]
+TimeLike = float | np.ndarray
 
 
 def _finite(name: str, value: Any, kind: str) -> float:

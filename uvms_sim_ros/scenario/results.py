@@ -4,12 +4,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
-
 from uvms_sim_ros.errors import ConfigError
 
 #: columns computed from the sampled outputs and the parameters (not in OUTPUT_COLUMNS)

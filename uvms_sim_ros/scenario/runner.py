@@ -14,17 +14,15 @@ Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. fl
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 import math
 from pathlib import Path
 import time
 from types import MappingProxyType
-from typing import Callable, Iterable, Optional, Union
 
 import numpy as np
-
 from uvms_sim_ros.errors import ConfigError, DivergenceError
-from uvms_sim_ros.model import INPUT_NAMES, load_params, OUTPUT_COLUMNS, UVMSModel
-from uvms_sim_ros.model import layout
+from uvms_sim_ros.model import INPUT_NAMES, layout, load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
 from uvms_sim_ros.scenario.schema import Scenario, Variant
 
@@ -84,9 +82,9 @@ def _groups(u_block: np.ndarray) -> Iterable[tuple]:
         yield int(a), int(b - a)
 
 
-def run_variant(scenario: Scenario, variant: Variant, *, duration: Optional[float] = None,
-                progress: Optional[Progress] = None,
-                bag: Optional[Union[str, Path]] = None) -> VariantResult:
+def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None = None,
+                progress: Progress | None = None,
+                bag: str | Path | None = None) -> VariantResult:
     """Integrate one variant for ``duration`` (default: the scenario's) and sample it.
 
     ``bag``: also record the run as a rosbag2 (MCAP) directory in the node's format
@@ -162,8 +160,8 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
     return rows, steps, time.perf_counter() - t0
 
 
-def run_scenario(scenario: Scenario, *, duration: Optional[float] = None,
-                 progress: Optional[Callable[[str, float], None]] = None) -> ScenarioRun:
+def run_scenario(scenario: Scenario, *, duration: float | None = None,
+                 progress: Callable[[str, float], None] | None = None) -> ScenarioRun:
     """Run every variant of ``scenario``; ``progress(variant_name, fraction)`` if given."""
     results = {}
     for v in scenario.variants:

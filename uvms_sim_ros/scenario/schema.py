@@ -26,11 +26,12 @@ was expected and ``file:line`` when the YAML loader kept it.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 import math
 import re
 from types import MappingProxyType
-from typing import Any, Callable, Mapping, Optional
+from typing import Any
 
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.yaml_io import where
@@ -105,7 +106,7 @@ def _number(mapping: Any, key: str, source: str, ctx: str, *, positive: bool = F
     return value
 
 
-def _text(mapping: Any, key: str, source: str, ctx: str, default: Optional[str] = None) -> str:
+def _text(mapping: Any, key: str, source: str, ctx: str, default: str | None = None) -> str:
     """Return mapping[key] as a string (numbers are accepted and converted)."""
     if key not in mapping:
         if default is None:
@@ -179,7 +180,7 @@ class Scenario:
     preset: str
     duration: float
     output_rate: float
-    dt: Optional[float]
+    dt: float | None
     variants: tuple
     plot: PlotSpec
     checks: tuple
@@ -205,7 +206,7 @@ class Scenario:
         raise ConfigError(f'{self.source}: scenario {self.name!r} has no variant {name!r}; '
                           f'variants are {[v.name for v in self.variants]}')
 
-    def with_duration(self, duration: float) -> 'Scenario':
+    def with_duration(self, duration: float) -> Scenario:
         """Return a copy with another duration (s), e.g. a shortened test run."""
         if not (isinstance(duration, (int, float)) and math.isfinite(duration)
                 and duration > 0):
