@@ -129,6 +129,8 @@ class UVMSSimNode(Node):
         self._prio_active = False  # simulation thread at SCHED_FIFO node.thread_priority
         self._prio_failed = False
         self._prio_demoted = False
+        #: the loop's SCHED_FIFO also lifts every other thread of the process (set by main())
+        self.process_wide_priority = False
         self._stop_evt = threading.Event()
         self._wake = threading.Event()
         # statistics
@@ -260,6 +262,8 @@ class UVMSSimNode(Node):
                 self.get_logger().fatal(f'simulation loop failed: {type(exc).__name__}: {exc}')
                 self._finish()
                 raise
+        finally:
+            self._set_priority(False)
 
     def _finish(self) -> None:
         """Mark the run as over and wake the executor (main() then shuts down)."""
@@ -289,12 +293,35 @@ class UVMSSimNode(Node):
                     'node.thread_priority:=0 to silence this.')
                 return
             self._prio_active = True
+            # Every other thread of the process gets the priority just below: one preempted by
+            # an unrelated process while it holds the GIL or a DDS lock that the loop needs
+            # would otherwise block the loop (priority inversion), like `chrt -a` does.
+            for tid in self._helper_tids():
+                try:
+                    os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(max(prio - 1, 1)))
+                except OSError:
+                    pass
         else:
-            try:
-                os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-            except OSError:  # pragma: no cover - going back is always permitted
-                pass
+            for tid in (0, *self._helper_tids()):
+                try:
+                    os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+                except OSError:  # pragma: no cover - going back is always permitted
+                    pass
             self._prio_active = False
+
+    def _helper_tids(self) -> list[int]:
+        """Native ids of the other threads of this process (executor, bag writer, DDS).
+
+        Only when the node owns its process (``process_wide_priority``, set by ``main()``);
+        a node embedded in another program changes the priority of its loop thread only.
+        """
+        if not self.process_wide_priority:
+            return []
+        me = threading.get_native_id()
+        try:
+            return [int(t) for t in os.listdir('/proc/self/task') if int(t) != me]
+        except OSError:  # not Linux
+            return []
 
     def _tick(self) -> None:
         """One control period: input, n model steps, outputs. Caller holds ``_sim_lock``."""
@@ -653,6 +680,9 @@ def _make_executor() -> Any:
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
+    # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a
+    # busy holder (the bag writer, a burst of callbacks) to let go: keep that short.
+    sys.setswitchinterval(float(os.environ.get('UVMS_SIM_SWITCH_INTERVAL', '0.0005')))
     rclpy.init(args=args)
     try:
         node = UVMSSimNode()
@@ -665,6 +695,7 @@ def main(args: list[str] | None = None) -> int:
         return 0
     executor = _make_executor()
     executor.add_node(node)
+    node.process_wide_priority = True
     if isinstance(executor, SingleThreadedExecutor):
         # no timeout below: the executor thread wakes only for work (commands, services,
         # parameters, this guard), so it rarely competes with the loop for the GIL
