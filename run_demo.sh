@@ -24,7 +24,14 @@ export MPLBACKEND="${MPLBACKEND:-Agg}"
 export PYTHONUNBUFFERED=1
 
 cd "$REPO"
-# MAIN JOB -- placeholder until the lead finalizes it: the offline scenario runner for the
-# paper's Fig. 4a (uvms_sim_ros.scenario.cli, console script uvms_scenario, issue 3).
-echo "[run_demo] ROS_DOMAIN_ID=$ROS_DOMAIN_ID: uvms_scenario fig4a --out out/demo $*"
-exec uvms_scenario fig4a --out out/demo "$@"
+OUT="${UVMS_DEMO_OUT:-out/demo}"
+# MAIN JOB, part 1: the simulator node on its built-in demo. uvms_demo starts uvms_sim
+# recording a bag, drives it over DDS with uvms_demo_commander for 10 s (surge force, motor
+# torques, a side current), stops it with SIGINT, reads the bag back and plots it.
+echo "[run_demo] ROS_DOMAIN_ID=$ROS_DOMAIN_ID: uvms_demo --out $OUT $*"
+uvms_demo --out "$OUT" "$@"
+# Part 2: a figure of the paper, offline (Fig. 4a: fixed base, rigid vs torsional joints),
+# with its claim checked by numbers.
+echo "[run_demo] uvms_scenario fig4a --out $OUT/fig4a"
+uvms_scenario fig4a --out "$OUT/fig4a"
+echo "[run_demo] plots: $OUT/demo.png (the node run, from its bag) and $OUT/fig4a/fig4a.png"

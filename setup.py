@@ -78,6 +78,8 @@ setup(
             'uvms_bag_compare = uvms_sim_ros.bag.compare:main',
             'uvms_bag_resim = uvms_sim_ros.bag.resim:main',
             'uvms_benchmark = uvms_sim_ros.bench.model_bench:main',
+            'uvms_node_bench = uvms_sim_ros.bench.node_bench:main',
+            'uvms_demo = uvms_sim_ros.ros.demo_run:main',
         ],
     },
 )
