@@ -210,6 +210,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='also publish cmd/wrench at this rate (Hz) while measuring (default 0)')
     ap.add_argument('--domain', type=int, default=int(os.environ.get('UVMS_BENCH_DOMAIN', 88)),
                     help='ROS_DOMAIN_ID of the benchmark (default 88)')
+    ap.add_argument('--fast-publish-rate', type=float, default=0.0,
+                    help='node.publish_rate (Hz) of the real_time_factor 0 cases (default: the '
+                         'node default, 100)')
     ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
     args = ap.parse_args(argv)
 
@@ -230,7 +233,10 @@ def main(argv: list[str] | None = None) -> int:
                       ('rtf0_record', args.fast_duration, 0.0, tmp)]
         for name, duration, rtf, rec in cases:
             print(f'[uvms_node_bench] {name}: {duration:g} s ...', flush=True)
-            results.append(run_case(name, duration, rtf, rec, context, executor,
+            extra = []
+            if rtf == 0.0 and args.fast_publish_rate > 0.0:
+                extra = ['-p', f'node.publish_rate:={args.fast_publish_rate}']
+            results.append(run_case(name, duration, rtf, rec, context, executor, extra=extra,
                                     command_rate=args.command_rate))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
