@@ -108,6 +108,13 @@ ament_pep257.main, uvms_sim_ros; print(uvms_sim_ros.__file__)') >&2 || true
   exit 1
 fi
 
+say "compiling the model kernels once into the numba cache (about 15 s; later starts: ~1 s)"
+(cd / && "$PY" -c 'import numpy as np
+from uvms_sim_ros.model import UVMSModel, load_params
+m = UVMSModel(load_params())
+x = m.step(m.initial_state(), np.zeros(11), 0.0)
+m.outputs(0.0, x, np.zeros(11))') || say "WARNING: kernel warm-up failed (they compile on first use)"
+
 say "done: $("$PY" --version 2>&1) in $VENV"
 say "  rclpy $("$PY" -m pip show ros-jazzy-rclpy 2>/dev/null | sed -n 's/^Version: //p')," \
   "uvms_sim_ros editable from $REPO"
