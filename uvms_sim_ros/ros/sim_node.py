@@ -382,10 +382,11 @@ class UVMSSimNode(Node):
         msgs = self._msgs
         msgs.stamp(sec, nsec)
         msgs.fill(out, self.u[6:8])
-        self._pub_clock.publish(msgs.clock)
-        self._pub_js.publish(msgs.joint_states)
-        self._pub_odom.publish(msgs.odom)
-        self._pub_ee.publish(msgs.ee_pose)
+        # a topic nobody subscribes to costs a count (~2 us) instead of a publish (~25 us)
+        for pub, msg in ((self._pub_clock, msgs.clock), (self._pub_js, msgs.joint_states),
+                         (self._pub_odom, msgs.odom), (self._pub_ee, msgs.ee_pose)):
+            if pub.get_subscription_count():
+                pub.publish(msg)
         self.published_ticks += 1
         rec = self.recorder
         if rec is not None:
