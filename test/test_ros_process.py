@@ -17,13 +17,13 @@ import time
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
-from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import SetBool
-
 from uvms_sim_ros.bag.reader import open_bag
 
 #: domains of their own (DOMAIN and DOMAIN + 1, per process): concurrent runs never meet
@@ -158,7 +158,6 @@ def test_demo_commander_drives_the_simulator(tmp_path):
     import threading
 
     from rclpy.parameter import Parameter
-
     from uvms_sim_ros.ros.sim_node import UVMSSimNode
 
     domain = DOMAIN + 1

@@ -8,17 +8,24 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
-
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.paths import config_file
-from uvms_sim_ros.ros.convert import (check_current, check_motor_torque, check_wrench,
-                                      OutputMessages)
+from uvms_sim_ros.ros.convert import (
+    check_current,
+    check_motor_torque,
+    check_wrench,
+    OutputMessages,
+)
 from uvms_sim_ros.ros.demo import demo_command, demo_duration
-from uvms_sim_ros.ros.node_params import (control_steps, load_node_defaults, NODE_SCHEMA,
-                                          NodeConfig, normalize_demo)
-from uvms_sim_ros.ros.pacing import (histogram_percentile, LatenessStats, Pacer,
-                                     parse_histogram)
+from uvms_sim_ros.ros.node_params import (
+    control_steps,
+    load_node_defaults,
+    NODE_SCHEMA,
+    NodeConfig,
+    normalize_demo,
+)
+from uvms_sim_ros.ros.pacing import histogram_percentile, LatenessStats, Pacer, parse_histogram
 import yaml
 
 

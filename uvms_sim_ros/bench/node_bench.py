@@ -31,8 +31,12 @@ import tempfile
 import time
 from typing import Any
 
-from uvms_sim_ros.ros.pacing import (histogram_percentile, LATE_THRESHOLD, LatenessStats,
-                                     parse_histogram)
+from uvms_sim_ros.ros.pacing import (
+    histogram_percentile,
+    LATE_THRESHOLD,
+    LatenessStats,
+    parse_histogram,
+)
 
 __all__ = ['main', 'run_case']
 
@@ -183,12 +187,16 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
     return result
 
 
+def _cell(r: dict[str, Any], key: str, fmt: str) -> str:
+    return format(r[key], fmt) if key in r else '-'
+
+
 def _table(results: list[dict[str, Any]]) -> str:
     lines = [f'{"case":<14} {"rec":<4} {"RTF":>8} {"CPU":>7} {"p50 ms":>8} {"p99 ms":>8} '
              f'{"max ms":>8} {"late":>6} {"odom Hz":>8}']
     for r in results:
-        def f(key: str, fmt: str) -> str:
-            return format(r[key], fmt) if key in r else '-'
+        def f(key: str, fmt: str, r: dict[str, Any] = r) -> str:
+            return _cell(r, key, fmt)
         lines.append(
             f'{r["case"]:<14} {"yes" if r["recording"] else "no":<4} '
             f'{r["rtf_achieved"]:>8.3f} {r["cpu_share_of_one_core"] * 100:>6.1f}% '

@@ -18,16 +18,21 @@ import difflib
 import math
 from typing import Any
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                              ParameterException)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
 from rclpy.node import Node
-
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.params import PARAM_SCHEMA, ParamSpec, SCHEMA_BY_NAME, UVMSParams
-from uvms_sim_ros.ros.node_params import (NODE_SCHEMA, NODE_SCHEMA_BY_NAME, NodeConfig,
-                                          NodeParamSpec)
+from uvms_sim_ros.ros.node_params import (
+    NODE_SCHEMA,
+    NODE_SCHEMA_BY_NAME,
+    NodeConfig,
+    NodeParamSpec,
+)
 
 __all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all',
            'model_descriptor', 'node_descriptor', 'read_model_params', 'read_node_config']

@@ -25,7 +25,6 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-
 from uvms_sim_ros.ros.demo import demo_command, demo_duration, DEMOS
 
 __all__ = ['DemoCommander', 'main']

@@ -50,7 +50,6 @@ def plot_demo_bag(bag: Path, png: Path) -> dict[str, Any]:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     import numpy as np
-
     from uvms_sim_ros.bag.reader import open_bag
 
     data = open_bag(bag)

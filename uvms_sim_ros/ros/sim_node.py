@@ -42,13 +42,22 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
-
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, load_params, STATE_NAMES, UVMSModel
-from uvms_sim_ros.ros.convert import (check_current, check_motor_torque, check_wrench,
-                                      OutputMessages, REJECT_KINDS, Rejection)
-from uvms_sim_ros.ros.declare import (check_live_parameter, declare_all, read_model_params,
-                                      read_node_config)
+from uvms_sim_ros.ros.convert import (
+    check_current,
+    check_motor_torque,
+    check_wrench,
+    OutputMessages,
+    REJECT_KINDS,
+    Rejection,
+)
+from uvms_sim_ros.ros.declare import (
+    check_live_parameter,
+    declare_all,
+    read_model_params,
+    read_node_config,
+)
 from uvms_sim_ros.ros.demo import demo_command
 from uvms_sim_ros.ros.node_params import control_steps, load_node_defaults
 from uvms_sim_ros.ros.pacing import LATE_THRESHOLD, LatenessStats, Pacer
