@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.model import (
@@ -13,7 +14,6 @@ from uvms_sim_ros.model.model import (
     geometry,
     quat_to_rot,
     rot_to_euler,
-    rot_to_quat_xyzw,
 )
 
 
@@ -74,15 +74,24 @@ def test_end_effector_at_initial_configuration():
 
 
 def test_enu_flu_round_trip_is_identity():
+    model = UVMSModel(load_params())
     rng = np.random.default_rng(2)
     for _ in range(200):
         e = rng.uniform([-math.pi, -1.5, -math.pi], [math.pi, 1.5, math.pi])
         q = euler_to_quat(*e)
         R = quat_to_rot(q)
         assert np.allclose(R @ R.T, np.eye(3), atol=1e-12)
+        # independent reference: R = Rz(psi) Ry(theta) Rx(phi), intrinsic ZYX (REP-103 RPY)
+        ref = Rotation.from_euler('ZYX', [e[2], e[1], e[0]]).as_matrix()
+        assert np.allclose(R, ref, atol=1e-12)
         assert np.allclose(rot_to_euler(R), e, atol=1e-9)
-        qx = rot_to_quat_xyzw(R)
-        assert np.allclose(quat_to_rot(np.array([qx[3], *qx[:3]])), R, atol=1e-12)
+        x = model.initial_state()
+        x[L.Q] = q
+        out = model.outputs(0.0, x, np.zeros(L.NU_INPUT))
+        assert np.allclose(out.euler, e, atol=1e-9)
+        qx = out.quaternion  # ROS order (x, y, z, w), w >= 0
+        assert qx[3] >= 0.0
+        assert np.allclose(Rotation.from_quat(qx).as_matrix(), R, atol=1e-12)
     # R = Rz(psi) Ry(theta) Rx(phi): positive pitch turns the nose (i_v) down in ENU
     R = quat_to_rot(euler_to_quat(0.0, 0.3, 0.0))
     assert R[2, 0] == pytest.approx(-math.sin(0.3))

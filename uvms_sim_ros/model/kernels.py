@@ -35,7 +35,8 @@ import numpy as np
 
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
-_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy')
+#: nogil: a caller's other Python threads (the node's publisher) run while the model steps
+_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True)
 
 Vec6 = tuple[float, float, float, float, float, float]
 
@@ -792,4 +793,105 @@ def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
             for b in range(10):
                 acc += M[r, b] * aux[2 + b]
             aux[n] = pf[P_N] * (qb - acc)
+    return st
+
+
+@_jit
+def _quat_xyzw(R00: float, R01: float, R02: float, R10: float, R11: float, R12: float,
+               R20: float, R21: float, R22: float, row: np.ndarray, k: int) -> None:
+    """Write the quaternion (x, y, z, w), w >= 0, of a rotation matrix to row[k:k+4]."""
+    tr = R00 + R11 + R22
+    if tr > 0.0:
+        s = math.sqrt(tr + 1.0) * 2.0
+        qx, qy, qz, qw = (R21 - R12) / s, (R02 - R20) / s, (R10 - R01) / s, 0.25 * s
+    elif R00 > R11 and R00 > R22:
+        s = math.sqrt(1.0 + R00 - R11 - R22) * 2.0
+        qx, qy, qz, qw = 0.25 * s, (R01 + R10) / s, (R02 + R20) / s, (R21 - R12) / s
+    elif R11 > R22:
+        s = math.sqrt(1.0 + R11 - R00 - R22) * 2.0
+        qx, qy, qz, qw = (R01 + R10) / s, 0.25 * s, (R12 + R21) / s, (R02 - R20) / s
+    else:
+        s = math.sqrt(1.0 + R22 - R00 - R11) * 2.0
+        qx, qy, qz, qw = (R02 + R20) / s, (R12 + R21) / s, 0.25 * s, (R10 - R01) / s
+    sign = -1.0 if qw < 0.0 else 1.0
+    row[k] = sign * qx
+    row[k + 1] = sign * qy
+    row[k + 2] = sign * qz
+    row[k + 3] = sign * qw
+
+
+@_jit
+def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
+               hs: np.ndarray, hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray,
+               u: np.ndarray, row: np.ndarray) -> int:
+    """Fill ``row`` with every output in OUTPUT_COLUMNS order (layout.py); status as rhs_eval.
+
+    Frames per MODEL.md §1: position and quaternion world (ENU) <- base_link (FLU), Euler
+    angles ZYX (theta = -asin R31, phi = atan2(R32, R33), psi = atan2(R21, R11)), the end
+    effector r_e = O1 + l1 e(alpha1) + l2 e(alpha1 + alpha2) and its frame R R_y(alpha1 +
+    alpha2).  Flexible joints: tau_joint from the joint element at x; rigid joints: the
+    constraint torque, which needs one right-hand side (rhs_eval).
+    """
+    st = 0
+    tau1 = tau2 = 0.0
+    if iw[I_JOINT] == RIGID:
+        xd = np.empty(x.shape[0])
+        mass = np.empty((10, 10))
+        aux = np.empty(12)
+        st = rhs_eval(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux)
+        tau1, tau2 = aux[0], aux[1]
+    else:
+        N = pf[P_N]
+        tau1 = joint_torque(pf, iw, x[9] / N - x[7], x[19] / N - x[17], x[21])[0]
+        tau2 = joint_torque(pf, iw, x[10] / N - x[8], x[20] / N - x[18], x[22])[0]
+    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
+    R00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+    R01 = 2.0 * (qx * qy - qw * qz)
+    R02 = 2.0 * (qx * qz + qw * qy)
+    R10 = 2.0 * (qx * qy + qw * qz)
+    R11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+    R12 = 2.0 * (qy * qz - qw * qx)
+    R20 = 2.0 * (qx * qz - qw * qy)
+    R21 = 2.0 * (qy * qz + qw * qx)
+    R22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    row[0] = t
+    row[1] = x[0]
+    row[2] = x[1]
+    row[3] = x[2]
+    _quat_xyzw(R00, R01, R02, R10, R11, R12, R20, R21, R22, row, 4)
+    row[8] = math.atan2(R21, R22)
+    row[9] = -math.asin(min(1.0, max(-1.0, R20)))
+    row[10] = math.atan2(R10, R00)
+    for k in range(6):
+        row[11 + k] = x[11 + k]
+    row[17] = x[7]
+    row[18] = x[8]
+    row[19] = x[17]
+    row[20] = x[18]
+    row[21] = x[9]
+    row[22] = x[10]
+    row[23] = x[19]
+    row[24] = x[20]
+    row[25] = tau1
+    row[26] = tau2
+    row[27] = x[21]
+    row[28] = x[22]
+    row[29] = x[23]
+    # end effector: O1 + l1 e(a1) + l2 e(a1 + a2), e(g) = (cos g, 0, -sin g)
+    a1 = x[7]
+    a12 = x[7] + x[8]
+    c1, s1 = math.cos(a1), math.sin(a1)
+    c12, s12 = math.cos(a12), math.sin(a12)
+    l1 = pf[P_L_LINK]
+    l2 = pf[P_L_LINK + 1]
+    rx = jr[1, 0] + l1 * c1 + l2 * c12
+    ry = jr[1, 1]
+    rz = jr[1, 2] - l1 * s1 - l2 * s12
+    row[30] = x[0] + R00 * rx + R01 * ry + R02 * rz
+    row[31] = x[1] + R10 * rx + R11 * ry + R12 * rz
+    row[32] = x[2] + R20 * rx + R21 * ry + R22 * rz
+    # R R_y(a12), R_y = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    _quat_xyzw(R00 * c12 - R02 * s12, R01, R00 * s12 + R02 * c12,
+               R10 * c12 - R12 * s12, R11, R10 * s12 + R12 * c12,
+               R20 * c12 - R22 * s12, R21, R20 * s12 + R22 * c12, row, 33)
     return st

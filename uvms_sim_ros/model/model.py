@@ -54,25 +54,6 @@ def rot_to_euler(R: np.ndarray) -> np.ndarray:
     return np.array([math.atan2(R[2, 1], R[2, 2]), theta, math.atan2(R[1, 0], R[0, 0])])
 
 
-def rot_to_quat_xyzw(R: np.ndarray) -> np.ndarray:
-    """Quaternion (x, y, z, w) of a rotation matrix (ROS order), w >= 0."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    if tr > 0.0:
-        s = math.sqrt(tr + 1.0) * 2.0
-        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2.0
-        q = [s / 4, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2.0
-        q = [(R[0, 1] + R[1, 0]) / s, s / 4, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s]
-    else:
-        s = math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2.0
-        q = [(R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, s / 4, (R[1, 0] - R[0, 1]) / s]
-    out = np.array(q)
-    return -out if out[3] < 0 else out
-
-
 def _skew(a: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
@@ -301,12 +282,14 @@ class Outputs:
 
 
 def end_effector_body(p: UVMSParams, alpha: np.ndarray) -> np.ndarray:
-    """r_e^b(alpha) = O1 + l1 e(alpha1) + l2 e(alpha1 + alpha2), body coordinates (m)."""
-    a1, a12 = alpha[0], alpha[0] + alpha[1]
-    return np.array([
-        p.s_u + p.l_link[0] * math.cos(a1) + p.l_link[1] * math.cos(a12),
-        p.s_v,
-        p.s_w - p.l_link[0] * math.sin(a1) - p.l_link[1] * math.sin(a12)])
+    """r_e^b(alpha) = O1 + l1 e(alpha1) + l2 e(alpha1 + alpha2), body coordinates (m).
+
+    Evaluated by the compiled output kernel at the identity pose (one source of truth).
+    """
+    model = UVMSModel(p.replace(coupling='fixed_base'))
+    x = model.initial_state()
+    x[L.ALPHA] = alpha
+    return model.output_row(0.0, x, np.zeros(L.NU_INPUT))[30:33]
 
 
 class UVMSModel:
@@ -405,22 +388,24 @@ class UVMSModel:
         self.rhs(0.0, x, np.zeros(L.NU_INPUT))
         return self._mass.copy()
 
-    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> Outputs:
-        """All reported quantities at (t, x) under input u."""
+    def output_row(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """All reported quantities at (t, x) under u as one row in OUTPUT_COLUMNS order.
+
+        Computed by the compiled ``kernels.output_row`` (a few microseconds).
+        """
         x, u = self._check_inputs(x, u)
-        xd = np.empty(L.NX)
-        K.rhs_eval(*self.kp, float(t), x, u, xd, self._mass, self._aux)
-        R = quat_to_rot(x[L.Q])
-        alpha = x[L.ALPHA]
-        ee = x[L.P] + R @ end_effector_body(self.params, alpha)
-        Re = R @ rot_y(alpha[0] + alpha[1])
+        row = np.empty(len(L.OUTPUT_COLUMNS))
+        K.output_row(*self.kp, float(t), x, u, row)
+        return row
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> Outputs:
+        """All reported quantities at (t, x) under input u (views into one output row)."""
+        r = self.output_row(t, x, u)
         return Outputs(
-            t=float(t), position=x[L.P].copy(), quaternion=rot_to_quat_xyzw(R),
-            euler=rot_to_euler(R), twist=x[L.NU].copy(), alpha=alpha.copy(),
-            alpha_dot=x[L.ALPHA_DOT].copy(), beta=x[L.BETA].copy(),
-            beta_dot=x[L.BETA_DOT].copy(), tau_joint=self._aux[:2].copy(),
-            z_h=x[L.ZH].copy(), viv_phase=float(x[L.PHASE][0]), ee_position=ee,
-            ee_quaternion=rot_to_quat_xyzw(Re))
+            t=float(r[0]), position=r[1:4], quaternion=r[4:8], euler=r[8:11], twist=r[11:17],
+            alpha=r[17:19], alpha_dot=r[19:21], beta=r[21:23], beta_dot=r[23:25],
+            tau_joint=r[25:27], z_h=r[27:29], viv_phase=float(r[29]), ee_position=r[30:33],
+            ee_quaternion=r[33:37])
 
     def energy(self, x: np.ndarray) -> float:
         """Return the mechanical energy in J: kinetic, joint storage, k_m and hydrostatic.
