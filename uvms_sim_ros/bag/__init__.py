@@ -5,7 +5,7 @@
 Record with :class:`BagRecorder` (offline runs: :class:`RunRecorder`), read with
 :func:`open_bag`; the command-line tools are
 ``uvms_bag_compare`` (:mod:`.compare`), ``uvms_bag_resim`` (:mod:`.resim`) and
-``uvms_bag_replay`` (:mod:`.replay`). The bag layout is documented in docs/BAGS.md.
+``uvms_bag_replay`` (:mod:`.replay`). The bag layout is documented in README.md, section Bags.
 """
 
 from uvms_sim_ros.bag.reader import BagData, open_bag, Series

@@ -174,7 +174,7 @@ def _stack(name: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
         out['euler'] = quaternion_to_euler(out['quaternion'])
     if name == tp.JOINT_STATES.name:
         # joints: alpha, alpha_dot, tau_joint; motors as published by the node: link side of
-        # the gear, beta / N, beta_dot / N and effort N tau_beta (docs/BAGS.md)
+        # the gear, beta / N, beta_dot / N and effort N tau_beta (README.md, section Bags)
         out['alpha'], out['motor_position'] = out['position'][:, :2], out['position'][:, 2:]
         out['alpha_dot'], out['motor_velocity'] = out['velocity'][:, :2], out['velocity'][:, 2:]
         out['tau_joint'], out['motor_effort'] = out['effort'][:, :2], out['effort'][:, 2:]

@@ -8,7 +8,7 @@ vocabulary: ``inputs(step, u, source)`` whenever the input changes and
 converter (:class:`uvms_sim_ros.ros.convert.OutputMessages`), so a node bag and an offline
 bag differ only in their content, and ``uvms_bag_compare`` / ``uvms_bag_resim`` work on both.
 
-Exact re-simulation contract (docs/BAGS.md): the input recorded at step k holds for steps
+Exact re-simulation contract (README, section Bags): the input recorded at step k holds for steps
 k, k+1, ... until the next record; the outputs at step k are ``model.outputs(t_k, x_k, u)``
 with ``u`` the input held from step k on, or the one held during the step before k.
 """

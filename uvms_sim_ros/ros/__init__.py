@@ -14,5 +14,5 @@ Modules:
 * :mod:`~uvms_sim_ros.ros.sim_node` -- the node (console script ``uvms_sim``);
 * :mod:`~uvms_sim_ros.ros.demo_commander` -- a command publisher (``uvms_demo_commander``).
 
-The interface is documented in ``docs/ROS.md``.
+The interface is documented in ``README.md, section ROS interface``.
 """

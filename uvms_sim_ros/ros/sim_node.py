@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The real-time UVMS simulation node (console script ``uvms_sim``; docs/ROS.md).
+"""The real-time UVMS simulation node (console script ``uvms_sim``; README, ROS interface).
 
 Threads: the rclpy executor (main thread) runs the command subscriptions, the services and the
 parameter callbacks; the simulation thread runs the control loop. Once per control period
@@ -80,7 +80,7 @@ assert len(INPUT_NAMES) == 11 and INPUT_NAMES[8] == 'current_x'
 
 
 class UVMSSimNode(Node):
-    """The simulator node; see the module docstring and docs/ROS.md.
+    """The simulator node; see the module docstring and README.md, section ROS interface.
 
     Construct, then :meth:`start` the simulation thread; :meth:`stop` (also called by
     :meth:`destroy_node`) ends it and finalizes the bag. Raises ConfigError for invalid

@@ -3,7 +3,7 @@
 """Paper scenarios: YAML scenario files, input profiles, offline runner, plots, checks, report.
 
 ``uvms_scenario fig4a`` runs one figure; ``uvms_scenario all`` runs every figure and writes
-``report.md``. See docs/SCENARIOS.md.
+``report.md``. See README.md, section Scenarios.
 """
 
 from uvms_sim_ros.scenario.profiles import (
