@@ -117,18 +117,20 @@ INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', '
 # ---- spatial algebra on 6-tuples [angular; linear] --------------------------------------
 
 @_jit
+def _rot9(w: float, x: float, y: float, z: float) -> tuple[float, ...]:
+    """Return R00..R22 (row major) of the rotation world<-body of the quaternion (w, x, y, z)."""
+    return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@_jit
 def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
-    """Rotation matrix world<-body of the unit quaternion q = (w, x, y, z)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    R[0, 0] = 1.0 - 2.0 * (y * y + z * z)
-    R[0, 1] = 2.0 * (x * y - w * z)
-    R[0, 2] = 2.0 * (x * z + w * y)
-    R[1, 0] = 2.0 * (x * y + w * z)
-    R[1, 1] = 1.0 - 2.0 * (x * x + z * z)
-    R[1, 2] = 2.0 * (y * z - w * x)
-    R[2, 0] = 2.0 * (x * z - w * y)
-    R[2, 1] = 2.0 * (y * z + w * x)
-    R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+    """Fill R with the rotation matrix world<-body of the unit quaternion q = (w, x, y, z)."""
+    r = _rot9(q[0], q[1], q[2], q[3])
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = r[3 * i + j]
 
 
 @_jit
@@ -432,16 +434,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     if fixed:
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     else:
-        qw, qx, qy, qz = x[3], x[4], x[5], x[6]
-        R00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-        R01 = 2.0 * (qx * qy - qw * qz)
-        R02 = 2.0 * (qx * qz + qw * qy)
-        R10 = 2.0 * (qx * qy + qw * qz)
-        R11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-        R12 = 2.0 * (qy * qz - qw * qx)
-        R20 = 2.0 * (qx * qz - qw * qy)
-        R21 = 2.0 * (qy * qz + qw * qx)
-        R22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = _rot9(x[3], x[4], x[5], x[6])
     vcx = R00 * u[8] + R10 * u[9] + R20 * u[10]
     vcy = R01 * u[8] + R11 * u[9] + R21 * u[10]
     vcz = R02 * u[8] + R12 * u[9] + R22 * u[10]
@@ -844,16 +837,7 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
         N = pf[P_N]
         tau1 = joint_torque(pf, iw, x[9] / N - x[7], x[19] / N - x[17], x[21])[0]
         tau2 = joint_torque(pf, iw, x[10] / N - x[8], x[20] / N - x[18], x[22])[0]
-    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
-    R00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-    R01 = 2.0 * (qx * qy - qw * qz)
-    R02 = 2.0 * (qx * qz + qw * qy)
-    R10 = 2.0 * (qx * qy + qw * qz)
-    R11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-    R12 = 2.0 * (qy * qz - qw * qx)
-    R20 = 2.0 * (qx * qz - qw * qy)
-    R21 = 2.0 * (qy * qz + qw * qx)
-    R22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    R00, R01, R02, R10, R11, R12, R20, R21, R22 = _rot9(x[3], x[4], x[5], x[6])
     row[0] = t
     row[1] = x[0]
     row[2] = x[1]
