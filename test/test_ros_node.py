@@ -510,3 +510,26 @@ def test_loop_priority_is_released_when_the_node_stops(make_sim):
     h.sim.stop()
     assert not h.sim._thread.is_alive()
     assert h.sim._prio_active is False
+
+
+def test_recording_failure_stops_the_bag_not_the_simulation(make_sim, tmp_path):
+    """A writer failure (disk full, ...) ends the recording with an error; the node goes on."""
+    from uvms_sim_ros.bag.reader import open_bag
+    from uvms_sim_ros.errors import BagError
+
+    bag = tmp_path / 'failing_bag'
+    h = make_sim(node__record_path=str(bag))
+    h.client.wait_sim(0.5, what='some recorded periods')
+    rec = h.sim.recorder
+    assert rec is not None
+
+    def broken_write(*_args, **_kwargs):
+        raise BagError('No space left on device (simulated)', path=bag)
+    rec.write = broken_write
+    wait_until(lambda: h.sim.recorder is None, what='the recorder to be dropped')
+    assert 'No space left' in h.sim.record_error
+    h.client.wait_sim(0.5, what='the simulation to continue after the failure')
+    assert h.sim.failed is None  # the simulation loop did not die
+    assert h.sim.diverged is None
+    data = open_bag(bag)  # finalized when the recording stopped
+    assert len(data.odom) > 10

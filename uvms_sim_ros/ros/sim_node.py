@@ -93,6 +93,7 @@ class UVMSSimNode(Node):
         self._stopped = True  # nothing to stop until the set-up is complete
         self._thread: threading.Thread | None = None
         self.recorder: Any = None
+        self.record_error = ''
         try:
             self._setup()
         except BaseException:
@@ -380,8 +381,11 @@ class UVMSSimNode(Node):
             if self.recorder is not None:
                 source = ','.join(dict.fromkeys(sources))
                 with self._rec_lock:
-                    self.recorder.write_applied_input(self._t_ns(), self.step, self.dt,
-                                                      self.u, source)
+                    try:
+                        self.recorder.write_applied_input(self._t_ns(), self.step, self.dt,
+                                                          self.u, source)
+                    except BagError as exc:
+                        self._recording_failed(exc)
 
     def _publish(self) -> None:
         """Fill and publish the outputs at the current step (caller holds _sim_lock)."""
@@ -400,10 +404,13 @@ class UVMSSimNode(Node):
         rec = self.recorder
         if rec is not None:
             with self._rec_lock:
-                rec.write_clock(t_ns)
-                rec.write('joint_states', msgs.joint_states, t_ns)
-                rec.write('odom', msgs.odom, t_ns)
-                rec.write('end_effector/pose', msgs.ee_pose, t_ns)
+                try:
+                    rec.write_clock(t_ns)
+                    rec.write('joint_states', msgs.joint_states, t_ns)
+                    rec.write('odom', msgs.odom, t_ns)
+                    rec.write('end_effector/pose', msgs.ee_pose, t_ns)
+                except BagError as exc:
+                    self._recording_failed(exc)
 
     def _demo_update(self) -> None:
         """Write the demo's commands at the current simulation time into the pending input."""
@@ -439,7 +446,10 @@ class UVMSSimNode(Node):
         rec = self.recorder
         if rec is not None:
             with self._rec_lock:
-                rec.write(topic, msg, self._t_ns())
+                try:
+                    rec.write(topic, msg, self._t_ns())
+                except BagError as exc:
+                    self._recording_failed(exc)
 
     def _reject(self, topic: str, rej: Rejection) -> None:
         key = (topic, rej.kind)
@@ -577,6 +587,22 @@ class UVMSSimNode(Node):
                        extra={'node': self.cfg.to_dict(), 'node_name': self.get_name()})
         self.recorder.write_run_info(info)
 
+    def _recording_failed(self, exc: BagError) -> None:
+        """Stop recording after a writer failure (disk full, ...); the simulation goes on.
+
+        The caller holds ``_rec_lock``. What was flushed before stays readable; the recorder is
+        closed (finalized if the writer still can) and the reason is kept in ``~/status``.
+        """
+        rec, self.recorder = self.recorder, None
+        if rec is None:
+            return
+        self.record_error = str(exc)
+        self.get_logger().error(f'recording stopped: {exc}; the simulation continues without it')
+        try:
+            rec.close()
+        except BagError as close_exc:
+            self.get_logger().error(f'bag not finalized cleanly: {close_exc}')
+
     def _close_recorder(self) -> None:
         rec, self.recorder = self.recorder, None
         if rec is None:
@@ -652,6 +678,8 @@ class UVMSSimNode(Node):
         if self.recorder is not None:
             values['record_messages'] = str(self.recorder.messages_written)
             values['record_dropped'] = str(self.recorder.dropped)
+        if self.record_error:
+            values['record_error'] = self.record_error
         msg = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(),
                                message=message, hardware_id='uvms_sim',
                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
