@@ -157,3 +157,18 @@ def test_step_seq_equals_stepping_row_by_row():
     bad[3, 9] = np.nan
     with pytest.raises(ValueError, match='current_y at row 3'):
         model.step_seq(x0, bad, 0.0)
+
+
+def test_viv_phase_is_wrapped_so_long_runs_do_not_diverge():
+    model = UVMSModel(load_params(overrides={'viv_links': True, 'current': [0.0, 1.0, 0.0]}))
+    x = model.initial_state()
+    x[L.PHASE] = [1.0e4 + 1.0, -2.0e4, 3.0]
+    u = np.zeros(L.NU_INPUT)
+    u[9] = 1.0
+    y = model.step_n(x, u, 0.0, None, 10)
+    # wrapped at the first step, then advanced by at most 10 steps at 2 pi St U / D
+    assert 0.0 <= y[23] < 2 * math.pi + 1.0 and 0.0 <= y[24] < 2 * math.pi + 3.0
+    assert y[25] > 3.0  # below the wrap limit: untouched
+    # the wrapped run continues exactly like the unwrapped phase would (cos is periodic)
+    z = model.step_n(y, u, 0.0, None, 100)
+    assert np.all(np.isfinite(z))

@@ -46,6 +46,8 @@ RIGID, TORSIONAL, HYSTERETIC = 0, 1, 2
 
 #: state limit for divergence detection: |x_i| above this is treated as diverged
 STATE_LIMIT = 1.0e8
+#: VIV phases beyond this (rad) are wrapped into [0, 2 pi) after a step
+PHASE_WRAP = 1.0e4
 
 # 8-point Gauss-Legendre nodes and weights on [-1, 1] (strip-theory drag, MODEL.md §5.4)
 _GL_X = np.array([-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
@@ -748,6 +750,11 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
         if qn > 0.0:
             for k in range(3, 7):
                 out[k] /= qn
+        # VIV phases only matter modulo 2 pi: wrap them now and then so that a long run never
+        # reaches the divergence limit (they grow at 2 pi St U / D, 50 rad/s at 1 m/s)
+        for k in range(23, 26):
+            if abs(out[k]) > PHASE_WRAP:
+                out[k] -= 2.0 * math.pi * math.floor(out[k] / (2.0 * math.pi))
         t = t0 + (step + 1) * dt
         bad = _check(out)
         if bad >= 0:
