@@ -431,7 +431,7 @@ class UVMSModel:
         R = quat_to_rot(x[L.Q]) if p.coupling != 'fixed_base' else np.eye(3)
         pos = x[L.P] if p.coupling != 'fixed_base' else np.zeros(3)
         if p.coupling == 'km':
-            theta = rot_to_euler(R)[1]
+            theta = self.output_row(0.0, x, np.zeros(L.NU_INPUT))[9]  # pitch, as the kernels
             eps = (x[7] - p.alpha0[0]) - (theta - p.euler0[1])
             e += 0.5 * p.k_m * eps * eps
         for row in self.kp.hs[:2]:
