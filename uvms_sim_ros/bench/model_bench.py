@@ -9,7 +9,7 @@ friction, all hydrodynamics) with a constant current :data:`CURRENT` and the non
 * microseconds per right-hand side: through ``UVMSModel.rhs`` (the Python API: validation and
   allocation), through ``kernels.rhs_eval`` called from a Python loop (numba dispatch plus a
   fresh workspace), and inside the compiled loop (``kernels.rk4_n`` over many steps / 4);
-  plus the numba call overhead alone (a no-op ``@njit`` with the same 13 arguments);
+  plus the numba call overhead alone (a no-op ``@njit`` with the same 14 arguments);
 * microseconds per RK4 step (a) the node's way, one ``step_n(x, u, t, dt, n)`` per control
   period (``--control-period``, 20 ms: n = 40), (b) one ``step()`` call per step, and (c)
   inside the compiled loop;
@@ -111,11 +111,11 @@ class Best:
 
 
 def _noop_kernel() -> Callable[..., int]:
-    """Compile a no-op with rhs_eval's 13 arguments (the cost of a numba call from Python)."""
+    """Compile a no-op with rhs_eval's 14 arguments (the cost of a numba call from Python)."""
     from numba import njit
 
     @njit
-    def noop(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux):
+    def noop(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux, work):
         return 0
 
     return noop
@@ -144,6 +144,7 @@ def _model_cases(joint: str, sizes: Sizes, period: float,
     mass = np.empty((10, 10))
     aux = np.empty(12)
     out = np.empty_like(x0)
+    work = np.empty(kernels.N_WORK)
     rhs_eval, rk4_n = kernels.rhs_eval, kernels.rk4_n
     t_m = 0.1
 
@@ -154,15 +155,16 @@ def _model_cases(joint: str, sizes: Sizes, period: float,
 
     def rhs_kernel() -> None:
         for _ in range(sizes.rhs_calls):
-            rhs_eval(*kp, t_m, xm, u, xd, mass, aux)
+            rhs_eval(*kp, t_m, xm, u, xd, mass, aux, work)
 
     def rhs_noop() -> None:
         assert noop is not None
         for _ in range(sizes.rhs_calls):
-            noop(*kp, t_m, xm, u, xd, mass, aux)
+            noop(*kp, t_m, xm, u, xd, mass, aux, work)
 
     def inloop() -> None:
-        status = rk4_n(*kp, x0, u.reshape(1, -1), 0.0, dt, sizes.inloop_steps, out)[0]
+        status = rk4_n(*kp, x0, u.reshape(1, -1), 0.0, dt, sizes.inloop_steps, out,
+                       work)[0]
         if status != 0:
             raise RuntimeError(f'{joint}: rk4_n status {status} in the benchmark run')
 
@@ -433,7 +435,7 @@ def _speed_lines(speed: dict[str, Any], period: float) -> list[str]:
     for j in JOINTS:
         lines.append(f'{j:<11} {best.cell(j + "/rhs_api"):>16} '
                      f'{best.cell(j + "/rhs_kernel"):>17} {best.cell(j + "/rhs_inloop"):>16}')
-    lines.append(f'numba call overhead from Python (no-op @njit with the same 13 arguments): '
+    lines.append(f'numba call overhead from Python (no-op @njit with the same 14 arguments): '
                  f'{best.cell(JOINTS[0] + "/noop")} us')
     j = 'hysteretic'
     api = best.wall[j + '/rhs_api'] - best.wall[j + '/rhs_kernel']

@@ -21,7 +21,12 @@ C_RB + C_A with the Munk moment, and the whole equals MODEL.md §3.2's Boltzmann
 Everything is evaluated in velocities relative to the constant current (MODEL.md §3.2).
 
 Speed: 6-vectors are tuples (values, kept in registers), only the 10x10 system and the
-composite inertias live in arrays; one workspace per ``rk4_n`` call.  Fast-math is on without
+composite inertias live in arrays.  The kernels allocate nothing: the caller passes one flat
+scratch buffer ``work`` of N_WORK floats, carved into named arrays by :func:`_carve`, so they
+run without numba's reference-counting runtime (``_nrt=False``; with it, the atomic
+increment/decrement of every array argument of every right-hand side took 28 % of a step).
+Helpers take indices into whole arrays, never slices, and index arguments are np.intp
+constants (:data:`_INDEX`), so each helper compiles once.  Fast-math is on without
 'nnan'/'ninf', so a NaN or inf survives to the divergence check of ``rk4_n``, which stops at
 the first non-finite or absurd state and reports it by status code (never by returning NaN).
 """
@@ -35,10 +40,12 @@ import numpy as np
 
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
-#: nogil: a caller's other Python threads (the node's publisher) run while the model steps
-_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True)
+#: nogil: a caller's other Python threads (the node's publisher) run while the model steps;
+#: _nrt=False: no reference counting (the kernels allocate nothing, module docstring)
+_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True, _nrt=False)
 
 Vec6 = tuple[float, float, float, float, float, float]
+Vec3 = tuple[float, float, float]
 
 # ---- switches ---------------------------------------------------------------------------
 FIXED_BASE, NONE, KM, FULL = 0, 1, 2, 3
@@ -48,6 +55,15 @@ RIGID, TORSIONAL, HYSTERETIC = 0, 1, 2
 STATE_LIMIT = 1.0e8
 #: VIV phases beyond this (rad) are wrapped into [0, 2 pi) after a step
 PHASE_WRAP = 1.0e4
+
+#: integer constants for the helpers' index arguments, as np.intp: numba compiles a helper
+#: once per argument type, and a literal 0, 1, 2 would be a type of its own (one compile of
+#: the helper per literal value; a third of the cold compile time)
+_INDEX = tuple(np.intp(k) for k in range(34))
+#: body indices into ``inert`` (module docstring) and the two inertias of each body:
+#: inert[_IA] at the body origin, inert[_IB] the one of the velocity products
+_HULL, _LINK1, _LINK2, _ROTOR1, _ROTOR2 = _INDEX[:5]
+_IA, _IB = _INDEX[:2]
 
 # 8-point Gauss-Legendre nodes and weights on [-1, 1] (strip-theory drag, MODEL.md §5.4)
 _GL_X = np.array([-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
@@ -136,7 +152,7 @@ def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
 
 
 @_jit
-def _xm(c: float, s: float, r: np.ndarray, m: Vec6) -> Vec6:
+def _xm(c: float, s: float, r: Vec3, m: Vec6) -> Vec6:
     """Motion vector from parent to child coordinates (Featherstone X m).
 
     The child frame is the parent's shifted by r and rotated by R_y(gamma), c = cos gamma,
@@ -150,7 +166,7 @@ def _xm(c: float, s: float, r: np.ndarray, m: Vec6) -> Vec6:
 
 
 @_jit
-def _xf(c: float, s: float, r: np.ndarray, f: Vec6) -> Vec6:
+def _xf(c: float, s: float, r: Vec3, f: Vec6) -> Vec6:
     """Force [n; f] from child to parent coordinates (X^T f)."""
     n0 = c * f[0] + s * f[2]
     n1 = f[1]
@@ -173,29 +189,36 @@ def _sub(a: Vec6, b: Vec6) -> Vec6:
 
 
 @_jit
-def _mv(In: np.ndarray, m: Vec6) -> Vec6:
-    """Return In m for a 6x6 array In and a 6-tuple m."""
+def _mv(In: np.ndarray, w: int, k: int, m: Vec6) -> Vec6:
+    """Return In[w, k] m for the 6x6 inertia In[w, k] of a (2, 5, 6, 6) array and a 6-tuple m.
+
+    Indexing the 4-D array instead of passing the view In[w, k] keeps numba from reference
+    counting a new array object per call (atomic increments dominated the step before).
+    """
     m0, m1, m2, m3, m4, m5 = m
     return (
-        In[0, 0] * m0 + In[0, 1] * m1 + In[0, 2] * m2
-        + In[0, 3] * m3 + In[0, 4] * m4 + In[0, 5] * m5,
-        In[1, 0] * m0 + In[1, 1] * m1 + In[1, 2] * m2
-        + In[1, 3] * m3 + In[1, 4] * m4 + In[1, 5] * m5,
-        In[2, 0] * m0 + In[2, 1] * m1 + In[2, 2] * m2
-        + In[2, 3] * m3 + In[2, 4] * m4 + In[2, 5] * m5,
-        In[3, 0] * m0 + In[3, 1] * m1 + In[3, 2] * m2
-        + In[3, 3] * m3 + In[3, 4] * m4 + In[3, 5] * m5,
-        In[4, 0] * m0 + In[4, 1] * m1 + In[4, 2] * m2
-        + In[4, 3] * m3 + In[4, 4] * m4 + In[4, 5] * m5,
-        In[5, 0] * m0 + In[5, 1] * m1 + In[5, 2] * m2
-        + In[5, 3] * m3 + In[5, 4] * m4 + In[5, 5] * m5)
+        In[w, k, 0, 0] * m0 + In[w, k, 0, 1] * m1 + In[w, k, 0, 2] * m2
+        + In[w, k, 0, 3] * m3 + In[w, k, 0, 4] * m4 + In[w, k, 0, 5] * m5,
+        In[w, k, 1, 0] * m0 + In[w, k, 1, 1] * m1 + In[w, k, 1, 2] * m2
+        + In[w, k, 1, 3] * m3 + In[w, k, 1, 4] * m4 + In[w, k, 1, 5] * m5,
+        In[w, k, 2, 0] * m0 + In[w, k, 2, 1] * m1 + In[w, k, 2, 2] * m2
+        + In[w, k, 2, 3] * m3 + In[w, k, 2, 4] * m4 + In[w, k, 2, 5] * m5,
+        In[w, k, 3, 0] * m0 + In[w, k, 3, 1] * m1 + In[w, k, 3, 2] * m2
+        + In[w, k, 3, 3] * m3 + In[w, k, 3, 4] * m4 + In[w, k, 3, 5] * m5,
+        In[w, k, 4, 0] * m0 + In[w, k, 4, 1] * m1 + In[w, k, 4, 2] * m2
+        + In[w, k, 4, 3] * m3 + In[w, k, 4, 4] * m4 + In[w, k, 4, 5] * m5,
+        In[w, k, 5, 0] * m0 + In[w, k, 5, 1] * m1 + In[w, k, 5, 2] * m2
+        + In[w, k, 5, 3] * m3 + In[w, k, 5, 4] * m4 + In[w, k, 5, 5] * m5)
 
 
 @_jit
-def _bias(Ia: np.ndarray, Ib: np.ndarray, V: Vec6, A: Vec6) -> Vec6:
-    """Inertial wrench Ia A + V x* (Ib V) (Kirchhoff / Euler-Poincare, Featherstone 2.67)."""
-    h = _mv(Ib, V)
-    a = _mv(Ia, A)
+def _bias(inert: np.ndarray, k: int, V: Vec6, A: Vec6) -> Vec6:
+    """Inertial wrench Ia A + V x* (Ib V) of body k (Kirchhoff / Euler-Poincare, [S] 2.67).
+
+    Ia = inert[0, k] (the inertia), Ib = inert[1, k] (the one of the velocity products).
+    """
+    h = _mv(inert, _IB, k, V)
+    a = _mv(inert, _IA, k, A)
     wx, wy, wz, vx, vy, vz = V
     h0, h1, h2, h3, h4, h5 = h
     return (a[0] + wy * h2 - wz * h1 + vy * h5 - vz * h4,
@@ -207,7 +230,7 @@ def _bias(Ia: np.ndarray, Ib: np.ndarray, V: Vec6, A: Vec6) -> Vec6:
 
 
 @_jit
-def _joint_child(c: float, s: float, r: np.ndarray, Vp: Vec6, Ap: Vec6,
+def _joint_child(c: float, s: float, r: Vec3, Vp: Vec6, Ap: Vec6,
                  qd: float) -> tuple[Vec6, Vec6]:
     """Child twist V = X Vp + S qd and bias acceleration A = X Ap + V x (S qd), S = [e_y; 0]."""
     V = _xm(c, s, r, Vp)
@@ -308,49 +331,56 @@ def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float,
 
 
 @_jit
-def _rot_block(c: float, s: float, Y: np.ndarray, i0: int, j0: int, W: np.ndarray,
-               z: np.ndarray) -> None:
-    """W[i0:i0+3, j0:j0+3] = R Y[i0.., j0..] R^T with R = R_y(gamma) (child -> parent)."""
+def _rot_block(c: float, s: float, Y: np.ndarray, yw: int, yk: int, i0: int, j0: int,
+               W: np.ndarray, z: np.ndarray) -> None:
+    """W[i0:i0+3, j0:j0+3] = R Y[yw, yk, i0.., j0..] R^T, R = R_y(gamma) (child -> parent).
+
+    z: (3, 3, 3) scratch, z[0] used.
+    """
     for j in range(3):
-        y0 = Y[i0, j0 + j]
-        y1 = Y[i0 + 1, j0 + j]
-        y2 = Y[i0 + 2, j0 + j]
-        z[0, j] = c * y0 + s * y2
-        z[1, j] = y1
-        z[2, j] = -s * y0 + c * y2
+        y0 = Y[yw, yk, i0, j0 + j]
+        y1 = Y[yw, yk, i0 + 1, j0 + j]
+        y2 = Y[yw, yk, i0 + 2, j0 + j]
+        z[0, 0, j] = c * y0 + s * y2
+        z[0, 1, j] = y1
+        z[0, 2, j] = -s * y0 + c * y2
     for i in range(3):
-        z0, z1, z2 = z[i, 0], z[i, 1], z[i, 2]
+        z0, z1, z2 = z[0, i, 0], z[0, i, 1], z[0, i, 2]
         W[i0 + i, j0] = c * z0 + s * z2
         W[i0 + i, j0 + 1] = z1
         W[i0 + i, j0 + 2] = -s * z0 + c * z2
 
 
 @_jit
-def _add_child_inertia(c: float, s: float, r: np.ndarray, Ic: np.ndarray, out: np.ndarray,
-                       tmp: np.ndarray, s33: np.ndarray) -> None:
-    """Add X^T Ic X to out for X = rot(R_y(gamma)^T) xlt(r), by 3x3 blocks (Featherstone 2.66).
+def _add_child_inertia(c: float, s: float, r: Vec3, Ic: np.ndarray, iw_: int, ik: int,
+                       out: np.ndarray, ow: int, ok: int, tmp: np.ndarray,
+                       s33: np.ndarray) -> None:
+    """Add X^T Ic[iw_, ik] X to out[ow, ok] for X = rot(R_y(gamma)^T) xlt(r) ([S] 2.66).
 
-    Rotate each block, then shift by r: with S = S(r) and the rotated blocks A, B, C,
-    [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].
+    Ic and out are (., ., 6, 6) arrays (the body inertias or the composite workspace), indexed
+    rather than sliced (no array views in the hot path).  By 3x3 blocks: rotate each block,
+    then shift by r: with S = S(r) and the rotated blocks A, B, C,
+    [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].  s33[1] = S C, s33[2] = B S.
     """
-    z, P, Q = s33[0], s33[1], s33[2]  # scratch; P = S C, Q = B S
-    _rot_block(c, s, Ic, 0, 0, tmp, z)
-    _rot_block(c, s, Ic, 0, 3, tmp, z)
-    _rot_block(c, s, Ic, 3, 3, tmp, z)
-    rx, ry, rz = r[0], r[1], r[2]
+    k0, k3 = _INDEX[0], _INDEX[3]
+    _rot_block(c, s, Ic, iw_, ik, k0, k0, tmp, s33)
+    _rot_block(c, s, Ic, iw_, ik, k0, k3, tmp, s33)
+    _rot_block(c, s, Ic, iw_, ik, k3, k3, tmp, s33)
+    rx, ry, rz = r
     S = ((0.0, -rz, ry), (rz, 0.0, -rx), (-ry, rx, 0.0))
     for i in range(3):
         for j in range(3):
-            P[i, j] = S[i][0] * tmp[3, 3 + j] + S[i][1] * tmp[4, 3 + j] + S[i][2] * tmp[5, 3 + j]
-            Q[i, j] = tmp[i, 3] * S[0][j] + tmp[i, 4] * S[1][j] + tmp[i, 5] * S[2][j]
+            s33[1, i, j] = (S[i][0] * tmp[3, 3 + j] + S[i][1] * tmp[4, 3 + j]
+                            + S[i][2] * tmp[5, 3 + j])
+            s33[2, i, j] = tmp[i, 3] * S[0][j] + tmp[i, 4] * S[1][j] + tmp[i, 5] * S[2][j]
     for i in range(3):
         for j in range(3):
-            psc = P[i, 0] * S[0][j] + P[i, 1] * S[1][j] + P[i, 2] * S[2][j]
-            out[i, j] += tmp[i, j] - Q[i, j] - Q[j, i] - psc
-            tr = tmp[i, 3 + j] + P[i, j]
-            out[i, 3 + j] += tr
-            out[3 + j, i] += tr
-            out[3 + i, 3 + j] += tmp[3 + i, 3 + j]
+            psc = s33[1, i, 0] * S[0][j] + s33[1, i, 1] * S[1][j] + s33[1, i, 2] * S[2][j]
+            out[ow, ok, i, j] += tmp[i, j] - s33[2, i, j] - s33[2, j, i] - psc
+            tr = tmp[i, 3 + j] + s33[1, i, j]
+            out[ow, ok, i, 3 + j] += tr
+            out[ow, ok, 3 + j, i] += tr
+            out[ow, ok, 3 + i, 3 + j] += tmp[3 + i, 3 + j]
 
 
 @_jit
@@ -399,9 +429,10 @@ def _set_column(M: np.ndarray, q: int, g: Vec6) -> None:
 
 
 @_jit
-def _col1(In: np.ndarray) -> Vec6:
-    """Return column 1 of a 6x6 inertia: In S for the joint axis S = [e_y; 0]."""
-    return (In[0, 1], In[1, 1], In[2, 1], In[3, 1], In[4, 1], In[5, 1])
+def _col1(In: np.ndarray, w: int, k: int) -> Vec6:
+    """Return column 1 of the 6x6 inertia In[w, k]: In S for the joint axis S = [e_y; 0]."""
+    return (In[w, k, 0, 1], In[w, k, 1, 1], In[w, k, 2, 1], In[w, k, 3, 1], In[w, k, 4, 1],
+            In[w, k, 5, 1])
 
 
 #: length of the ``aux`` workspace of :func:`rhs_into`: tau_joint (2), rotor bias C_beta (2),
@@ -409,23 +440,38 @@ def _col1(In: np.ndarray) -> Vec6:
 N_AUX = 8
 
 
+#: the scratch of one right-hand side inside ``work`` (offsets, floats): M (10x10), Mr (10x10),
+#: Ic (1, 2, 6, 6) composite inertias of the base [0, 0] and of link 1 [0, 1], tmp (6x6),
+#: s33 (3, 3, 3), dinv (10), rr (10), aux (N_AUX)
+_W_M, _W_MR, _W_IC, _W_TMP, _W_S33, _W_DINV, _W_RR, _W_AUX = 0, 100, 200, 272, 308, 335, 345, 355
+N_WORK_RHS = _W_AUX + N_AUX
+#: floats of the ``work`` buffer every kernel entry point takes: the right-hand side scratch,
+#: then the caller's own (rk4_n: 5 states; output_row: state, mass matrix and aux)
+N_WORK = 1024
+
+
 @_jit
-def make_workspace() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                              np.ndarray, np.ndarray, np.ndarray]:
-    """Allocate the scratch arrays of :func:`rhs_into`: M, Mr, Ic, tmp, s33, dinv, rr, aux."""
-    return (np.zeros((10, 10)), np.zeros((10, 10)), np.zeros((3, 6, 6)), np.zeros((6, 6)),
-            np.zeros((3, 3, 3)), np.zeros(10), np.zeros(10), np.zeros(N_AUX))
+def _carve(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                      np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return views of work: rhs_into's scratch M, Mr, Ic, tmp, s33, dinv, rr, aux."""
+    return (work[_W_M:_W_MR].reshape((10, 10)), work[_W_MR:_W_IC].reshape((10, 10)),
+            work[_W_IC:_W_TMP].reshape((1, 2, 6, 6)), work[_W_TMP:_W_S33].reshape((6, 6)),
+            work[_W_S33:_W_DINV].reshape((3, 3, 3)), work[_W_DINV:_W_RR], work[_W_RR:_W_AUX],
+            work[_W_AUX:N_WORK_RHS])
 
 
 @_jit
 def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
+             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int,
              M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, tmp: np.ndarray, s33: np.ndarray,
-             dinv: np.ndarray, rr: np.ndarray, aux: np.ndarray, xd: np.ndarray) -> int:
-    """Continuous-time right-hand side f(t, x, u) into ``xd``; returns 0, or -1 if M is not SPD.
+             dinv: np.ndarray, rr: np.ndarray, aux: np.ndarray, xd: np.ndarray, xo: int) -> int:
+    """Continuous-time right-hand side f(t, x, u) into ``xd[xo:xo+NX]``, u = ``us[iu]``.
 
-    The arrays from ``M`` to ``aux`` are scratch (:func:`make_workspace`).  After the call
-    ``M`` holds M(alpha) (10x10, zeta order) and ``aux`` the quantities listed at N_AUX.
+    Returns 0, or -1 if M is not SPD.  The arrays from ``M`` to ``aux`` are scratch
+    (:func:`_carve`).  After the call ``M`` holds M(alpha) (10x10, zeta order) and
+    ``aux`` the quantities listed at N_AUX.  Inputs and outputs are addressed by index, never
+    by slicing: every array view costs numba an atomic reference count increment/decrement
+    pair, which made up a third of the step before.
     """
     coupling = iw[I_COUPLING]
     decoupled = coupling == NONE or coupling == KM
@@ -437,16 +483,19 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     else:
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = _rot9(x[3], x[4], x[5], x[6])
-    vcx = R00 * u[8] + R10 * u[9] + R20 * u[10]
-    vcy = R01 * u[8] + R11 * u[9] + R21 * u[10]
-    vcz = R02 * u[8] + R12 * u[9] + R22 * u[10]
+    vcx = R00 * us[iu, 8] + R10 * us[iu, 9] + R20 * us[iu, 10]
+    vcy = R01 * us[iu, 8] + R11 * us[iu, 9] + R21 * us[iu, 10]
+    vcz = R02 * us[iu, 8] + R12 * us[iu, 9] + R22 * us[iu, 10]
     ux0, uy0, uz0 = R20, R21, R22  # world up (k) in hull coordinates
     # ---- forward pass: body twists relative to the water and bias accelerations ----
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     V0 = (x[14], x[15], x[16], x[11] - vcx, x[12] - vcy, x[13] - vcz)
     c1, s1 = math.cos(x[7]), math.sin(x[7])
     c2, s2 = math.cos(x[8]), math.sin(x[8])
-    r1, r2, r3, r4 = jr[1], jr[2], jr[3], jr[4]
+    r1 = (jr[1, 0], jr[1, 1], jr[1, 2])
+    r2 = (jr[2, 0], jr[2, 1], jr[2, 2])
+    r3 = (jr[3, 0], jr[3, 1], jr[3, 2])
+    r4 = (jr[4, 0], jr[4, 1], jr[4, 2])
     # decoupled modes: the arm moves as on a fixed base, sees no current, gravity along
     # the hull's k (MODEL.md §5.5, §6)
     Vb = zero if decoupled else V0
@@ -460,12 +509,12 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     ux1, uy1, uz1 = c1 * ux0d - s1 * uz0d, uy0d, s1 * ux0d + c1 * uz0d
     ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
     # ---- inertial bias minus external loads per body (Newton-Euler) ----
-    F0 = _bias(inert[0, 0], inert[1, 0], V0, zero)
-    F1 = _bias(inert[0, 1], inert[1, 1], V1, A1)
-    F2 = _bias(inert[0, 2], inert[1, 2], V2, A2)
+    F0 = _bias(inert, _HULL, V0, zero)
+    F1 = _bias(inert, _LINK1, V1, A1)
+    F2 = _bias(inert, _LINK2, V2, A2)
     # hull: thrusters (body force and moment at O_v) and hydrostatics
-    F0 = _sub(F0, (u[3], u[4], u[5], u[0], u[1], u[2]))
-    F0 = _sub(F0, _hydrostatic(hs, 0, hs.shape[0], ux0, uy0, uz0))
+    F0 = _sub(F0, (us[iu, 3], us[iu, 4], us[iu, 5], us[iu, 0], us[iu, 1], us[iu, 2]))
+    F0 = _sub(F0, _hydrostatic(hs, _INDEX[0], hs.shape[0], ux0, uy0, uz0))
     rate0 = rate1 = rate2 = 0.0
     if hydro and not fixed:
         o, a, b = V0[0], V0[1], V0[2]
@@ -482,8 +531,8 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
                               iw[I_VIV_HULL], x[23], t)
         F0 = _sub(F0, w0)
     # links: hydrostatics and hydrodynamics in link coordinates
-    F1 = _sub(F1, _hydrostatic(hsl[0], 0, 2, ux1, uy1, uz1))
-    F2 = _sub(F2, _hydrostatic(hsl[1], 0, 2, ux2, uy2, uz2))
+    F1 = _sub(F1, _hydrostatic(hsl, _INDEX[0], _INDEX[2], ux1, uy1, uz1))
+    F2 = _sub(F2, _hydrostatic(hsl, _INDEX[2], _INDEX[4], ux2, uy2, uz2))
     if hydro:
         w1, rate1 = _cylinder(pf, iw, V1, 0.0, pf[P_L_LINK], pf[P_D_LINK], iw[I_VIV_LINKS],
                               x[24], t)
@@ -499,8 +548,8 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         c4, s4 = math.cos(x[10]), math.sin(x[10])
         V3, A3 = _joint_child(c3, s3, r3, Vb, zero, x[19])
         V4, A4 = _joint_child(c4, s4, r4, V1, A1, x[20])
-        F3 = _bias(inert[0, 3], inert[1, 3], V3, A3)
-        F4 = _bias(inert[0, 4], inert[1, 4], V4, A4)
+        F3 = _bias(inert, _ROTOR1, V3, A3)
+        F4 = _bias(inert, _ROTOR2, V4, A4)
         C8 = F3[1]
         C9 = F4[1]
         F1 = _add(F1, _xf(c4, s4, r4, F4))
@@ -520,7 +569,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         ad = x[17 + n]
         bd = x[19 + n]
         qa = -pf[P_C_ALPHA + n] * ad
-        qb = u[6 + n] - pf[P_C_BETA + n] * bd
+        qb = us[iu, 6 + n] - pf[P_C_BETA + n] * bd
         if iw[I_FRICTION] == 1:
             qb -= friction_torque(pf, bd)
         tau = 0.0
@@ -559,58 +608,54 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     for a in range(10):
         for b in range(10):
             M[a, b] = 0.0
-    I2 = inert[0, 2]
-    I1c = Ic[1]
+    # composite inertias (workspace Ic[0, 0] base, Ic[0, 1] link 1), indexed, no views
     for a in range(6):
         for b in range(6):
-            I1c[a, b] = inert[0, 1, a, b]
-    _add_child_inertia(c2, s2, r2, I2, I1c, tmp, s33)
+            Ic[0, 1, a, b] = inert[0, 1, a, b]
+            Ic[0, 0, a, b] = inert[0, 0, a, b]
+    _add_child_inertia(c2, s2, r2, inert, _IA, _LINK2, Ic, _HULL, _LINK1, tmp, s33)
     if full_rotor:
-        _add_child_inertia(c4, s4, r4, inert[0, 4], I1c, tmp, s33)
-    if decoupled:
-        base = inert[0, 0]  # frozen-payload vehicle block (model.build_kernel_params)
-    else:
-        base = Ic[0]
-        for a in range(6):
-            for b in range(6):
-                base[a, b] = inert[0, 0, a, b]
-        _add_child_inertia(c1, s1, r1, I1c, base, tmp, s33)
+        _add_child_inertia(c4, s4, r4, inert, _IA, _ROTOR2, Ic, _HULL, _LINK1, tmp, s33)
+    # decoupled: the base block is the frozen-payload vehicle inertia inert[0, 0]
+    # (model.build_kernel_params), already in Ic[0, 0]
+    if not decoupled:
+        _add_child_inertia(c1, s1, r1, Ic, _HULL, _LINK1, Ic, _HULL, _HULL, tmp, s33)
         if full_rotor:
-            _add_child_inertia(c3, s3, r3, inert[0, 3], base, tmp, s33)
+            _add_child_inertia(c3, s3, r3, inert, _IA, _ROTOR1, Ic, _HULL, _HULL, tmp, s33)
     # joint 2 (child of 1): M77, M67, base column 7
-    f = _col1(I2)
+    f = _col1(inert, _IA, _LINK2)
     M[7, 7] = f[1]
     g = _xf(c2, s2, r2, f)
     M[6, 7] = M[7, 6] = g[1]
     if not decoupled:
-        _set_column(M, 7, _xf(c1, s1, r1, g))
-    f = _col1(I1c)
+        _set_column(M, _INDEX[7], _xf(c1, s1, r1, g))
+    f = _col1(Ic, _HULL, _LINK1)
     M[6, 6] = f[1]
     if not decoupled:
-        _set_column(M, 6, _xf(c1, s1, r1, f))
+        _set_column(M, _INDEX[6], _xf(c1, s1, r1, f))
     if full_rotor:
-        f = _col1(inert[0, 3])
+        f = _col1(inert, _IA, _ROTOR1)
         M[8, 8] = f[1]
         if not decoupled:
-            _set_column(M, 8, _xf(c3, s3, r3, f))
-        f = _col1(inert[0, 4])
+            _set_column(M, _INDEX[8], _xf(c3, s3, r3, f))
+        f = _col1(inert, _IA, _ROTOR2)
         M[9, 9] = f[1]
         g = _xf(c4, s4, r4, f)
         M[6, 9] = M[9, 6] = g[1]
         if not decoupled:
-            _set_column(M, 9, _xf(c1, s1, r1, g))
+            _set_column(M, _INDEX[9], _xf(c1, s1, r1, g))
     for a in range(3):
         for b in range(3):
-            M[a, b] = base[3 + a, 3 + b]
-            M[a, 3 + b] = base[3 + a, b]
-            M[3 + a, b] = base[a, 3 + b]
-            M[3 + a, 3 + b] = base[a, b]
+            M[a, b] = Ic[0, 0, 3 + a, 3 + b]
+            M[a, 3 + b] = Ic[0, 0, 3 + a, b]
+            M[3 + a, b] = Ic[0, 0, a, 3 + b]
+            M[3 + a, 3 + b] = Ic[0, 0, a, b]
     # Spong rotors (paper eq 14): J_a1 beta1_dot^2 + J_a2 (alpha1_dot^2 + beta2_dot^2)
     M[8, 8] += pf[P_J_SPONG]
     M[9, 9] += pf[P_J_SPONG + 1]
     M[6, 6] += pf[P_J_SPONG + 1]
     # ---- solve M zeta_r_dot = Q - C, possibly reduced (MODEL.md §4.1, §6) ----
-    zdd = xd[11:21]
+    z0 = xo + 11  # zeta_dot starts at xd[z0]
     n_red = iw[I_N_RED]
     if iw[I_E_IDENTITY] == 1:
         # Spong rotors leave the motor rows diagonal: solve the 8x8 block, then the motors
@@ -623,78 +668,66 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         for a in range(ns, 10):
             rr[a] = rr[a] / M[a, a]
         for a in range(10):
-            zdd[a] = rr[a]
+            xd[z0 + a] = rr[a]
     else:
-        # E^T M E zr = E^T (Q - C), zeta_dot = E zr; every column of E has one or two
-        # nonzeros (a velocity, or a link rate with its geared motor rate N alpha_dot)
+        # E^T M E zr = E^T (Q - C), zeta_dot = E zr; column a of E has the nonzeros
+        # er[a, 1] at row er[a, 0] and er[a, 3] at row er[a, 2] (-1: none), model._reduction_table
         for a in range(n_red):
-            k1 = k2 = -1
-            for k in range(10):
-                if er[k, a] != 0.0:
-                    if k1 < 0:
-                        k1 = k
-                    else:
-                        k2 = k
-            idx_a1, idx_a2 = k1, k2
+            ka1, ca1, ka2, ca2 = int(er[a, 0]), er[a, 1], int(er[a, 2]), er[a, 3]
             for b in range(a, n_red):
-                m1 = m2 = -1
-                for k in range(10):
-                    if er[k, b] != 0.0:
-                        if m1 < 0:
-                            m1 = k
-                        else:
-                            m2 = k
-                acc = er[idx_a1, a] * er[m1, b] * M[idx_a1, m1]
-                if m2 >= 0:
-                    acc += er[idx_a1, a] * er[m2, b] * M[idx_a1, m2]
-                if idx_a2 >= 0:
-                    acc += er[idx_a2, a] * er[m1, b] * M[idx_a2, m1]
-                    if m2 >= 0:
-                        acc += er[idx_a2, a] * er[m2, b] * M[idx_a2, m2]
+                kb1, cb1, kb2, cb2 = int(er[b, 0]), er[b, 1], int(er[b, 2]), er[b, 3]
+                acc = ca1 * cb1 * M[ka1, kb1]
+                if kb2 >= 0:
+                    acc += ca1 * cb2 * M[ka1, kb2]
+                if ka2 >= 0:
+                    acc += ca2 * cb1 * M[ka2, kb1]
+                    if kb2 >= 0:
+                        acc += ca2 * cb2 * M[ka2, kb2]
                 Mr[a, b] = acc
                 Mr[b, a] = acc
-            acc = er[idx_a1, a] * rr[idx_a1]
-            if idx_a2 >= 0:
-                acc += er[idx_a2, a] * rr[idx_a2]
-            zdd[a] = acc
+            acc = ca1 * rr[ka1]
+            if ka2 >= 0:
+                acc += ca2 * rr[ka2]
+            dinv[a] = acc  # E^T (Q - C), parked in dinv until rr is free
         for a in range(n_red):
-            rr[a] = zdd[a]
+            rr[a] = dinv[a]
         if not _cholesky_solve(Mr, rr, n_red, dinv):
             return -1
         for k in range(10):
-            acc = 0.0
-            for a in range(n_red):
-                acc += er[k, a] * rr[a]
-            zdd[k] = acc
+            xd[z0 + k] = 0.0
+        for a in range(n_red):
+            xd[z0 + int(er[a, 0])] += er[a, 1] * rr[a]
+            if er[a, 2] >= 0.0:
+                xd[z0 + int(er[a, 2])] += er[a, 3] * rr[a]
     # ---- kinematics (MODEL.md §2) ----
     vx, vy, vz = x[11], x[12], x[13]
     wx, wy, wz = x[14], x[15], x[16]
-    xd[0] = R00 * vx + R01 * vy + R02 * vz
-    xd[1] = R10 * vx + R11 * vy + R12 * vz
-    xd[2] = R20 * vx + R21 * vy + R22 * vz
+    xd[xo + 0] = R00 * vx + R01 * vy + R02 * vz
+    xd[xo + 1] = R10 * vx + R11 * vy + R12 * vz
+    xd[xo + 2] = R20 * vx + R21 * vy + R22 * vz
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
-    xd[3] = 0.5 * (-qx * wx - qy * wy - qz * wz)
-    xd[4] = 0.5 * (qw * wx + qy * wz - qz * wy)
-    xd[5] = 0.5 * (qw * wy + qz * wx - qx * wz)
-    xd[6] = 0.5 * (qw * wz + qx * wy - qy * wx)
-    xd[7] = x[17]
-    xd[8] = x[18]
-    xd[9] = x[19]
-    xd[10] = x[20]
+    xd[xo + 3] = 0.5 * (-qx * wx - qy * wy - qz * wz)
+    xd[xo + 4] = 0.5 * (qw * wx + qy * wz - qz * wy)
+    xd[xo + 5] = 0.5 * (qw * wy + qz * wx - qx * wz)
+    xd[xo + 6] = 0.5 * (qw * wz + qx * wy - qy * wx)
+    xd[xo + 7] = x[17]
+    xd[xo + 8] = x[18]
+    xd[xo + 9] = x[19]
+    xd[xo + 10] = x[20]
     # zeta_dot = zeta_r_dot - [omega x R^T V_c; 0]  (constant current, MODEL.md §3.2)
     aux[4] = aux[5] = aux[6] = 0.0
     if not fixed:
         aux[4] = wy * vcz - wz * vcy
         aux[5] = wz * vcx - wx * vcz
         aux[6] = wx * vcy - wy * vcx
-        xd[11] -= aux[4]
-        xd[12] -= aux[5]
-        xd[13] -= aux[6]
-    xd[21] = zd1
-    xd[22] = zd2
-    xd[23] = rate0
-    xd[24] = rate1
-    xd[25] = rate2
+        xd[xo + 11] -= aux[4]
+        xd[xo + 12] -= aux[5]
+        xd[xo + 13] -= aux[6]
+    xd[xo + 21] = zd1
+    xd[xo + 22] = zd2
+    xd[xo + 23] = rate0
+    xd[xo + 24] = rate1
+    xd[xo + 25] = rate2
     return 0
 
 
@@ -710,26 +743,31 @@ def _check(x: np.ndarray) -> int:
 @_jit
 def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
           hsl: np.ndarray, er: np.ndarray, x: np.ndarray, us: np.ndarray, t0: float, dt: float,
-          n: int, out: np.ndarray) -> tuple[int, int, float]:
+          n: int, out: np.ndarray, work: np.ndarray) -> tuple[int, int, float]:
     """Take n classical RK4 steps with zero-order hold on the input; the result goes to ``out``.
+
+    work: scratch of at least N_WORK_RHS + 5 len(x) floats (N_WORK is enough).
 
     us: (m, 11) inputs; step k holds row min(k, m - 1), so one row holds u for all n steps
     and n rows give one input per step.
 
     Returns (status, index, time): status 0 ok, 1 non-finite or absurd state ``index`` at
-    ``time``, 2 mass matrix not positive definite at ``time``.  The quaternion is
-    renormalised after every step (MODEL.md §9).
+    ``time``, 2 mass matrix not positive definite at ``time``, 3 ``work`` too small.  The
+    quaternion is renormalised after every step (MODEL.md §9).
     """
-    M, Mr, Ic, tmp, s33, dinv, rr, aux = make_workspace()
     nx = x.shape[0]
-    ks = np.empty((4, nx))
-    xt = np.empty(nx)
+    if work.shape[0] < N_WORK_RHS + 5 * nx:
+        return 3, -1, t0
+    M, Mr, Ic, tmp, s33, dinv, rr, aux = _carve(work)
+    # stage derivatives k1..k4 (stage j at [j nx, (j + 1) nx)) and the stage state
+    ks = work[N_WORK_RHS:N_WORK_RHS + 4 * nx]
+    xt = work[N_WORK_RHS + 4 * nx:N_WORK_RHS + 5 * nx]
     for k in range(nx):
         out[k] = x[k]
     t = t0
     last = us.shape[0] - 1
     for step in range(n):
-        u = us[min(step, last)]
+        iu = min(step, last)
         # one call site for the four stages keeps the compiled code small
         for stage in range(4):
             if stage == 0:
@@ -738,14 +776,16 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
                 ts = t
             else:
                 h = dt if stage == 3 else 0.5 * dt
+                j0 = (stage - 1) * nx
                 for k in range(nx):
-                    xt[k] = out[k] + h * ks[stage - 1, k]
+                    xt[k] = out[k] + h * ks[j0 + k]
                 ts = t + h
-            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, u, M, Mr, Ic, tmp, s33, dinv,
-                        rr, aux, ks[stage]) != 0:
+            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, us, iu, M, Mr, Ic, tmp, s33,
+                        dinv, rr, aux, ks, stage * nx) != 0:
                 return 2, -1, t
         for k in range(nx):
-            out[k] += dt / 6.0 * (ks[0, k] + 2.0 * ks[1, k] + 2.0 * ks[2, k] + ks[3, k])
+            out[k] += dt / 6.0 * (ks[k] + 2.0 * ks[nx + k] + 2.0 * ks[2 * nx + k]
+                                  + ks[3 * nx + k])
         qn = math.sqrt(out[3] ** 2 + out[4] ** 2 + out[5] ** 2 + out[6] ** 2)
         if qn > 0.0:
             for k in range(3, 7):
@@ -765,15 +805,19 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
 @_jit
 def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
              hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
-             xd: np.ndarray, mass: np.ndarray, aux: np.ndarray) -> int:
+             xd: np.ndarray, mass: np.ndarray, aux: np.ndarray, work: np.ndarray) -> int:
     """Evaluate one right-hand side and also return M (10x10) and aux; status as rhs_into.
+
+    work: scratch of at least N_WORK_RHS floats.
 
     aux: [tau_joint1, tau_joint2, zeta_r_dot (10)]; for rigid joints tau_joint is the
     constraint torque N (Q_beta - C_beta - (M zeta_dot)_beta) (MODEL.md §4.1), computed from
     the motor rows without the joint term.
     """
-    M, Mr, Ic, tmp, s33, dinv, rr, ws = make_workspace()
-    st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u, M, Mr, Ic, tmp, s33, dinv, rr, ws, xd)
+    M, Mr, Ic, tmp, s33, dinv, rr, ws = _carve(work)
+    k0 = _INDEX[0]
+    st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
+                  Ic, tmp, s33, dinv, rr, ws, xd, k0)
     for a in range(10):
         for b in range(10):
             mass[a, b] = M[a, b]
@@ -823,8 +867,10 @@ def _quat_xyzw(R00: float, R01: float, R02: float, R10: float, R11: float, R12: 
 @_jit
 def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
                hs: np.ndarray, hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray,
-               u: np.ndarray, row: np.ndarray) -> int:
+               u: np.ndarray, row: np.ndarray, work: np.ndarray) -> int:
     """Fill ``row`` with every output in OUTPUT_COLUMNS order (layout.py); status as rhs_eval.
+
+    work: scratch of N_WORK floats (the right-hand side of rigid joints runs in it).
 
     Frames per MODEL.md §1: position and quaternion world (ENU) <- base_link (FLU), Euler
     angles ZYX (theta = -asin R31, phi = atan2(R32, R33), psi = atan2(R21, R11)), the end
@@ -835,10 +881,12 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
     st = 0
     tau1 = tau2 = 0.0
     if iw[I_JOINT] == RIGID:
-        xd = np.empty(x.shape[0])
-        mass = np.empty((10, 10))
-        aux = np.empty(12)
-        st = rhs_eval(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux)
+        b = N_WORK_RHS
+        nx = x.shape[0]
+        xd = work[b:b + nx]
+        mass = work[b + nx:b + nx + 100].reshape((10, 10))
+        aux = work[b + nx + 100:b + nx + 112]
+        st = rhs_eval(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux, work)
         tau1, tau2 = aux[0], aux[1]
     else:
         N = pf[P_N]
@@ -849,7 +897,7 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
     row[1] = x[0]
     row[2] = x[1]
     row[3] = x[2]
-    _quat_xyzw(R00, R01, R02, R10, R11, R12, R20, R21, R22, row, 4)
+    _quat_xyzw(R00, R01, R02, R10, R11, R12, R20, R21, R22, row, _INDEX[4])
     row[8] = math.atan2(R21, R22)
     row[9] = -math.asin(min(1.0, max(-1.0, R20)))
     row[10] = math.atan2(R10, R00)
@@ -884,5 +932,5 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
     # R R_y(a12), R_y = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
     _quat_xyzw(R00 * c12 - R02 * s12, R01, R00 * s12 + R02 * c12,
                R10 * c12 - R12 * s12, R11, R10 * s12 + R12 * c12,
-               R20 * c12 - R22 * s12, R21, R20 * s12 + R22 * c12, row, 33)
+               R20 * c12 - R22 * s12, R21, R20 * s12 + R22 * c12, row, _INDEX[33])
     return st

@@ -144,8 +144,8 @@ def _body_inertias(p: UVMSParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return inert, ma_hull, o1
 
 
-def _reduction(p: UVMSParams) -> np.ndarray:
-    """Velocity reduction E with zeta = E zeta_red (MODEL.md §4.1 and §6 fixed_base)."""
+def reduction_matrix(p: UVMSParams) -> np.ndarray:
+    """Velocity reduction E (10, n_red) with zeta = E zeta_red (MODEL.md §4.1, §6 fixed_base)."""
     cols = []
     if p.coupling != 'fixed_base':
         for k in range(6):
@@ -166,6 +166,22 @@ def _reduction(p: UVMSParams) -> np.ndarray:
     return np.ascontiguousarray(np.array(cols).T)
 
 
+def _reduction_table(E: np.ndarray) -> np.ndarray:
+    """Return the kernels' form of E: row a = (k1, c1, k2, c2), column a's nonzeros c at rows k.
+
+    Every column of E has one or two nonzeros (a velocity, or a link rate with its geared
+    motor rate N alpha_dot); k2 = -1 (c2 = 0) when there is only one.
+    """
+    table = np.zeros((E.shape[1], 4))
+    for a in range(E.shape[1]):
+        rows = np.flatnonzero(E[:, a])
+        if not 1 <= rows.size <= 2:
+            raise ValueError(f'reduction column {a} has {rows.size} nonzeros, expected 1 or 2')
+        table[a, 0], table[a, 1] = rows[0], E[rows[0], a]
+        table[a, 2], table[a, 3] = (rows[1], E[rows[1], a]) if rows.size == 2 else (-1.0, 0.0)
+    return table
+
+
 class KernelArgs(NamedTuple):
     """The constant arrays every kernel takes first (see kernels.py for their layout)."""
 
@@ -175,8 +191,8 @@ class KernelArgs(NamedTuple):
     #                     velocity-product term (hull without C_A when it is switched off)
     jr: np.ndarray      # (5, 3) body origins in parent coordinates
     hs: np.ndarray      # (n, 4) hull hydrostatic point forces: x, y, z (body), F_up (N)
-    hsl: np.ndarray     # (2, 2, 4) the same per link, link coordinates
-    er: np.ndarray      # (10, n_red) velocity reduction zeta = E zeta_red
+    hsl: np.ndarray     # (4, 4) the same per link, link coordinates: rows 2n, 2n + 1 link n
+    er: np.ndarray      # (n_red, 4) velocity reduction zeta = E zeta_red (_reduction_table)
 
 
 def build_kernel_params(p: UVMSParams) -> KernelArgs:
@@ -192,16 +208,18 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     jr[3] = o1
     jr[4] = [p.l_link[0], 0.0, 0.0]
     hs_rows = [[*p.r_g, -geo.weight], [*p.r_b, geo.buoyancy]]
-    hsl = _link_hydrostatics(p)
-    er = _reduction(p)
+    hsl3 = _link_hydrostatics(p)
+    hsl = np.ascontiguousarray(hsl3.reshape(4, 4))
+    E = reduction_matrix(p)
+    er = _reduction_table(E)
     ints = {
         'coupling': _COUPLING[p.coupling], 'joint': _JOINT[p.joint],
         'rotor_full': int(p.rotor == 'full'), 'gear_paper': int(p.gear == 'paper'),
         'hydro': int(p.hydrodynamics), 'drag': int(p.quadratic_drag and p.hydrodynamics),
         'viv_hull': int(p.viv_hull), 'viv_links': int(p.viv_links),
         'viv_paper': int(p.viv_formula == 'paper'), 'friction': int(p.friction),
-        'bw_abs': int(p.bw_variant == 'paper_abs'), 'n_red': er.shape[1],
-        'e_identity': int(er.shape[1] == 10)}
+        'bw_abs': int(p.bw_variant == 'paper_abs'), 'n_red': E.shape[1],
+        'e_identity': int(E.shape[1] == 10)}
     iw = np.array([ints[n] for n in K.INT_NAMES], dtype=np.int64)
     values = dict(p.to_dict())
     values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
@@ -222,8 +240,9 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     iw_full[K.I_E_IDENTITY] = 1
     x0 = initial_state(p)
     M = np.zeros((10, 10))
-    K.rhs_eval(pf, iw_full, inert, jr, np.array(hs_rows), hsl, np.eye(10), 0.0, x0,
-               np.zeros(L.NU_INPUT), np.zeros(L.NX), M, np.zeros(12))
+    K.rhs_eval(pf, iw_full, inert, jr, np.array(hs_rows), hsl, _reduction_table(np.eye(10)),
+               0.0, x0, np.zeros(L.NU_INPUT), np.zeros(L.NX), M, np.zeros(12),
+               np.empty(K.N_WORK))
     perm = [3, 4, 5, 0, 1, 2]
     mv0 = M[:6, :6][np.ix_(perm, perm)]
     inert[0, 0] = mv0
@@ -233,8 +252,8 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
         origin = o1 if n == 0 else o1 + p.l_link[0] * rot_y(p.alpha0[0])[:, 0]
         Rn = rot_y(gamma)
         for k in range(2):
-            pt = origin + Rn @ hsl[n, k, :3]
-            hs_rows.append([*pt, hsl[n, k, 3]])
+            pt = origin + Rn @ hsl3[n, k, :3]
+            hs_rows.append([*pt, hsl3[n, k, 3]])
     return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl, er)
 
 
@@ -330,7 +349,8 @@ class UVMSModel:
         """dx/dt = f(t, x, u) (MODEL.md §2-§6)."""
         x, u = self._check_inputs(x, u)
         xd = np.empty(L.NX)
-        if K.rhs_eval(*self.kp, float(t), x, u, xd, self._mass, self._aux) != 0:
+        if K.rhs_eval(*self.kp, float(t), x, u, xd, self._mass, self._aux,
+                      np.empty(K.N_WORK)) != 0:
             raise DivergenceError(state_name='M(alpha)', time=float(t),
                                   message=f'mass matrix not positive definite at t = {t:g} s')
         return xd
@@ -370,7 +390,7 @@ class UVMSModel:
         if n < 0:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)
-        status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out)
+        status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out, np.empty(K.N_WORK))
         if status == 1:
             raise DivergenceError(state_name=L.STATE_NAMES[idx], time=tf, value=float(out[idx]))
         if status == 2:
@@ -395,7 +415,7 @@ class UVMSModel:
         """
         x, u = self._check_inputs(x, u)
         row = np.empty(len(L.OUTPUT_COLUMNS))
-        K.output_row(*self.kp, float(t), x, u, row)
+        K.output_row(*self.kp, float(t), x, u, row, np.empty(K.N_WORK))
         return row
 
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> Outputs:
@@ -441,6 +461,6 @@ class UVMSModel:
         origins = (o1, o1 + p.l_link[0] * rot_y(a1)[:, 0])
         for n, gamma in enumerate((a1, a1 + a2)):
             for k in range(2):
-                pt = origins[n] + rot_y(gamma) @ self.kp.hsl[n, k, :3]
-                e -= self.kp.hsl[n, k, 3] * float((pos + R @ pt)[2])
+                pt = origins[n] + rot_y(gamma) @ self.kp.hsl[2 * n + k, :3]
+                e -= self.kp.hsl[2 * n + k, 3] * float((pos + R @ pt)[2])
         return e
