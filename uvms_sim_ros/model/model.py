@@ -338,10 +338,13 @@ class UVMSModel:
         if u.shape != (L.NU_INPUT,):
             raise ValueError(f'input must have shape ({L.NU_INPUT},) {L.INPUT_NAMES}, '
                              f'got {u.shape}')
-        bad = np.flatnonzero(~np.isfinite(u))
-        if bad.size:
-            k = int(bad[0])
-            raise ValueError(f'input {L.INPUT_NAMES[k]} = {u[k]!r} is not finite')
+        # fast path (called every control period): the sum of finite inputs is finite unless
+        # it overflows, and then the exact check below accepts them
+        if not math.isfinite(sum(u.tolist())):
+            finite = np.isfinite(u)
+            if not finite.all():
+                k = int(np.argmin(finite))
+                raise ValueError(f'input {L.INPUT_NAMES[k]} = {u[k]!r} is not finite')
         return x, u
 
     # -- dynamics ------------------------------------------------------------------------

@@ -24,6 +24,7 @@ Commands are checked by :func:`check_wrench`, :func:`check_motor_torque` and
 from __future__ import annotations
 
 from array import array
+from collections.abc import Sequence
 import math
 from typing import Any, NamedTuple
 
@@ -31,11 +32,17 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from uvms_sim_ros.model.layout import OUTPUT_COLUMNS
 
 __all__ = ['JOINT_NAMES', 'OutputMessages', 'REJECT_KINDS', 'Rejection', 'check_current',
            'check_motor_torque', 'check_wrench']
 
 JOINT_NAMES = ('joint1', 'joint2', 'motor1', 'motor2')
+
+#: positions in an output row (OUTPUT_COLUMNS) of the first entry of each group
+_C_POS, _C_QUAT, _C_TWIST, _C_ALPHA, _C_ALPHA_DOT, _C_BETA, _C_BETA_DOT, _C_TAU, _C_EE, _C_EE_Q = (
+    OUTPUT_COLUMNS.index(c) for c in ('x', 'qx', 'u', 'alpha1', 'alpha1_dot', 'beta1',
+                                      'beta1_dot', 'tau_joint1', 'x_e', 'ee_qx'))
 
 #: rejection categories counted in ~/status
 REJECT_KINDS = ('nonfinite', 'length', 'magnitude', 'frame')
@@ -96,42 +103,40 @@ class OutputMessages:
 
         ``tau_beta`` are the two applied motor torques (N m, motor side).
         """
+        self.fill_row(out.as_row().tolist(), tau_beta)
+
+    def fill_row(self, row: Sequence[float], tau_beta: Any) -> None:
+        """Copy one output row (``UVMSModel.output_row``, OUTPUT_COLUMNS order) into the messages.
+
+        The fast path of the node: ``row`` is best a list (``row.tolist()``: one conversion
+        instead of one per field).  ``tau_beta``: the two applied motor torques (N m).
+        """
         n = self.gear_ratio
         pos, vel, eff = self._js
-        alpha = out.alpha.tolist()
-        alpha_dot = out.alpha_dot.tolist()
-        beta = out.beta.tolist()
-        beta_dot = out.beta_dot.tolist()
-        tau = out.tau_joint.tolist()
-        pos[0] = alpha[0]
-        pos[1] = alpha[1]
-        pos[2] = beta[0] / n
-        pos[3] = beta[1] / n
-        vel[0] = alpha_dot[0]
-        vel[1] = alpha_dot[1]
-        vel[2] = beta_dot[0] / n
-        vel[3] = beta_dot[1] / n
-        eff[0] = tau[0]
-        eff[1] = tau[1]
+        pos[0] = row[_C_ALPHA]
+        pos[1] = row[_C_ALPHA + 1]
+        pos[2] = row[_C_BETA] / n
+        pos[3] = row[_C_BETA + 1] / n
+        vel[0] = row[_C_ALPHA_DOT]
+        vel[1] = row[_C_ALPHA_DOT + 1]
+        vel[2] = row[_C_BETA_DOT] / n
+        vel[3] = row[_C_BETA_DOT + 1] / n
+        eff[0] = row[_C_TAU]
+        eff[1] = row[_C_TAU + 1]
         eff[2] = float(tau_beta[0]) * n
         eff[3] = float(tau_beta[1]) * n
-        _set_point(self._odom_p, out.position.tolist())
-        _set_quat(self._odom_q, out.quaternion.tolist())
-        tw = out.twist.tolist()
+        p = self._odom_p
+        p.x, p.y, p.z = row[_C_POS], row[_C_POS + 1], row[_C_POS + 2]
+        q = self._odom_q
+        q.x, q.y, q.z, q.w = row[_C_QUAT], row[_C_QUAT + 1], row[_C_QUAT + 2], row[_C_QUAT + 3]
         v = self._odom_v
-        v.x, v.y, v.z = tw[0], tw[1], tw[2]
+        v.x, v.y, v.z = row[_C_TWIST], row[_C_TWIST + 1], row[_C_TWIST + 2]
         w = self._odom_w
-        w.x, w.y, w.z = tw[3], tw[4], tw[5]
-        _set_point(self._ee_p, out.ee_position.tolist())
-        _set_quat(self._ee_q, out.ee_quaternion.tolist())
-
-
-def _set_point(p: Any, xyz: list[float]) -> None:
-    p.x, p.y, p.z = xyz[0], xyz[1], xyz[2]
-
-
-def _set_quat(q: Any, xyzw: list[float]) -> None:
-    q.x, q.y, q.z, q.w = xyzw[0], xyzw[1], xyzw[2], xyzw[3]
+        w.x, w.y, w.z = row[_C_TWIST + 3], row[_C_TWIST + 4], row[_C_TWIST + 5]
+        p = self._ee_p
+        p.x, p.y, p.z = row[_C_EE], row[_C_EE + 1], row[_C_EE + 2]
+        q = self._ee_q
+        q.x, q.y, q.z, q.w = row[_C_EE_Q], row[_C_EE_Q + 1], row[_C_EE_Q + 2], row[_C_EE_Q + 3]
 
 
 def _finite(values: tuple[float, ...] | list[float]) -> bool:

@@ -265,7 +265,10 @@ class UVMSSimNode(Node):
                     self._tick()
                 self._maybe_status()
                 if late is None:
-                    time.sleep(0)  # as fast as possible: let the executor thread in
+                    # as fast as possible: let the executor thread in. os.sched_yield releases
+                    # the GIL and yields the core for ~0.3 us; time.sleep(0) cost ~100 us here
+                    # (a timed sleep, timer slack included), a third of every control period
+                    os.sched_yield()
         except Exception as exc:  # noqa: BLE001 - a dead loop must not hang the process
             if rclpy.ok(context=self.context) and not stop.is_set():
                 self.failed = exc
@@ -391,10 +394,10 @@ class UVMSSimNode(Node):
         """Fill and publish the outputs at the current step (caller holds _sim_lock)."""
         t_ns = self._t_ns()
         sec, nsec = divmod(t_ns, 1_000_000_000)
-        out = self.model.outputs(self.step * self.dt, self.x, self.u)
+        row = self.model.output_row(self.step * self.dt, self.x, self.u).tolist()
         msgs = self._msgs
         msgs.stamp(sec, nsec)
-        msgs.fill(out, self.u[6:8])
+        msgs.fill_row(row, self.u[6:8])
         # a topic nobody subscribes to costs a count (~2 us) instead of a publish (~25 us)
         for pub, msg in ((self._pub_clock, msgs.clock), (self._pub_js, msgs.joint_states),
                          (self._pub_odom, msgs.odom), (self._pub_ee, msgs.ee_pose)):
