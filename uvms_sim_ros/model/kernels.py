@@ -46,6 +46,7 @@ _jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True, _nr
 
 Vec6 = tuple[float, float, float, float, float, float]
 Vec3 = tuple[float, float, float]
+Mat3 = tuple[float, float, float, float, float, float, float, float, float]
 
 # ---- switches ---------------------------------------------------------------------------
 FIXED_BASE, NONE, KM, FULL = 0, 1, 2, 3
@@ -331,56 +332,68 @@ def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float,
 
 
 @_jit
-def _rot_block(c: float, s: float, Y: np.ndarray, yw: int, yk: int, i0: int, j0: int,
-               W: np.ndarray, z: np.ndarray) -> None:
-    """W[i0:i0+3, j0:j0+3] = R Y[yw, yk, i0.., j0..] R^T, R = R_y(gamma) (child -> parent).
+def _block3(Y: np.ndarray, yw: int, yk: int, i0: int, j0: int) -> Mat3:
+    """Return the 3x3 block Y[yw, yk, i0:i0+3, j0:j0+3] as a row-major 9-tuple."""
+    return (Y[yw, yk, i0, j0], Y[yw, yk, i0, j0 + 1], Y[yw, yk, i0, j0 + 2],
+            Y[yw, yk, i0 + 1, j0], Y[yw, yk, i0 + 1, j0 + 1], Y[yw, yk, i0 + 1, j0 + 2],
+            Y[yw, yk, i0 + 2, j0], Y[yw, yk, i0 + 2, j0 + 1], Y[yw, yk, i0 + 2, j0 + 2])
 
-    z: (3, 3, 3) scratch, z[0] used.
-    """
-    for j in range(3):
-        y0 = Y[yw, yk, i0, j0 + j]
-        y1 = Y[yw, yk, i0 + 1, j0 + j]
-        y2 = Y[yw, yk, i0 + 2, j0 + j]
-        z[0, 0, j] = c * y0 + s * y2
-        z[0, 1, j] = y1
-        z[0, 2, j] = -s * y0 + c * y2
-    for i in range(3):
-        z0, z1, z2 = z[0, i, 0], z[0, i, 1], z[0, i, 2]
-        W[i0 + i, j0] = c * z0 + s * z2
-        W[i0 + i, j0 + 1] = z1
-        W[i0 + i, j0 + 2] = -s * z0 + c * z2
+
+@_jit
+def _rot3(c: float, s: float, Y: Mat3) -> Mat3:
+    """Return R Y R^T for R = R_y(gamma) = [[c, 0, s], [0, 1, 0], [-s, 0, c]] (child -> parent)."""
+    y00, y01, y02, y10, y11, y12, y20, y21, y22 = Y
+    # Z = R Y (rows), then Z R^T (columns)
+    z00, z01, z02 = c * y00 + s * y20, c * y01 + s * y21, c * y02 + s * y22
+    z20, z21, z22 = c * y20 - s * y00, c * y21 - s * y01, c * y22 - s * y02
+    return (c * z00 + s * z02, z01, c * z02 - s * z00,
+            c * y10 + s * y12, y11, c * y12 - s * y10,
+            c * z20 + s * z22, z21, c * z22 - s * z20)
+
+
+@_jit
+def _skew_left(rx: float, ry: float, rz: float, X: Mat3) -> Mat3:
+    """Return S(r) X, S(r) = [[0, -rz, ry], [rz, 0, -rx], [-ry, rx, 0]]."""
+    x00, x01, x02, x10, x11, x12, x20, x21, x22 = X
+    return (ry * x20 - rz * x10, ry * x21 - rz * x11, ry * x22 - rz * x12,
+            rz * x00 - rx * x20, rz * x01 - rx * x21, rz * x02 - rx * x22,
+            rx * x10 - ry * x00, rx * x11 - ry * x01, rx * x12 - ry * x02)
+
+
+@_jit
+def _skew_right(X: Mat3, rx: float, ry: float, rz: float) -> Mat3:
+    """Return X S(r)."""
+    x00, x01, x02, x10, x11, x12, x20, x21, x22 = X
+    return (rz * x01 - ry * x02, rx * x02 - rz * x00, ry * x00 - rx * x01,
+            rz * x11 - ry * x12, rx * x12 - rz * x10, ry * x10 - rx * x11,
+            rz * x21 - ry * x22, rx * x22 - rz * x20, ry * x20 - rx * x21)
 
 
 @_jit
 def _add_child_inertia(c: float, s: float, r: Vec3, Ic: np.ndarray, iw_: int, ik: int,
-                       out: np.ndarray, ow: int, ok: int, tmp: np.ndarray,
-                       s33: np.ndarray) -> None:
+                       out: np.ndarray, ow: int, ok: int) -> None:
     """Add X^T Ic[iw_, ik] X to out[ow, ok] for X = rot(R_y(gamma)^T) xlt(r) ([S] 2.66).
 
     Ic and out are (., ., 6, 6) arrays (the body inertias or the composite workspace), indexed
-    rather than sliced (no array views in the hot path).  By 3x3 blocks: rotate each block,
-    then shift by r: with S = S(r) and the rotated blocks A, B, C,
-    [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].  s33[1] = S C, s33[2] = B S.
+    rather than sliced (no array views in the hot path).  By 3x3 blocks held in registers
+    (9-tuples): rotate each block, then shift by r: with S = S(r) and the rotated blocks
+    A, B, C: [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].
     """
     k0, k3 = _INDEX[0], _INDEX[3]
-    _rot_block(c, s, Ic, iw_, ik, k0, k0, tmp, s33)
-    _rot_block(c, s, Ic, iw_, ik, k0, k3, tmp, s33)
-    _rot_block(c, s, Ic, iw_, ik, k3, k3, tmp, s33)
+    A = _rot3(c, s, _block3(Ic, iw_, ik, k0, k0))
+    B = _rot3(c, s, _block3(Ic, iw_, ik, k0, k3))
+    C = _rot3(c, s, _block3(Ic, iw_, ik, k3, k3))
     rx, ry, rz = r
-    S = ((0.0, -rz, ry), (rz, 0.0, -rx), (-ry, rx, 0.0))
+    P = _skew_left(rx, ry, rz, C)      # S C
+    Q = _skew_right(B, rx, ry, rz)     # B S
+    PS = _skew_right(P, rx, ry, rz)    # S C S
     for i in range(3):
         for j in range(3):
-            s33[1, i, j] = (S[i][0] * tmp[3, 3 + j] + S[i][1] * tmp[4, 3 + j]
-                            + S[i][2] * tmp[5, 3 + j])
-            s33[2, i, j] = tmp[i, 3] * S[0][j] + tmp[i, 4] * S[1][j] + tmp[i, 5] * S[2][j]
-    for i in range(3):
-        for j in range(3):
-            psc = s33[1, i, 0] * S[0][j] + s33[1, i, 1] * S[1][j] + s33[1, i, 2] * S[2][j]
-            out[ow, ok, i, j] += tmp[i, j] - s33[2, i, j] - s33[2, j, i] - psc
-            tr = tmp[i, 3 + j] + s33[1, i, j]
+            out[ow, ok, i, j] += A[3 * i + j] - Q[3 * i + j] - Q[3 * j + i] - PS[3 * i + j]
+            tr = B[3 * i + j] + P[3 * i + j]
             out[ow, ok, i, 3 + j] += tr
             out[ow, ok, 3 + j, i] += tr
-            out[ow, ok, 3 + i, 3 + j] += tmp[3 + i, 3 + j]
+            out[ow, ok, 3 + i, 3 + j] += C[3 * i + j]
 
 
 @_jit
@@ -441,9 +454,9 @@ N_AUX = 8
 
 
 #: the scratch of one right-hand side inside ``work`` (offsets, floats): M (10x10), Mr (10x10),
-#: Ic (1, 2, 6, 6) composite inertias of the base [0, 0] and of link 1 [0, 1], tmp (6x6),
-#: s33 (3, 3, 3), dinv (10), rr (10), aux (N_AUX)
-_W_M, _W_MR, _W_IC, _W_TMP, _W_S33, _W_DINV, _W_RR, _W_AUX = 0, 100, 200, 272, 308, 335, 345, 355
+#: Ic (1, 2, 6, 6) composite inertias of the base [0, 0] and of link 1 [0, 1], dinv (10),
+#: rr (10), aux (N_AUX)
+_W_M, _W_MR, _W_IC, _W_DINV, _W_RR, _W_AUX = 0, 100, 200, 272, 282, 292
 N_WORK_RHS = _W_AUX + N_AUX
 #: floats of the ``work`` buffer every kernel entry point takes: the right-hand side scratch,
 #: then the caller's own (rk4_n: 5 states; output_row: state, mass matrix and aux)
@@ -452,19 +465,18 @@ N_WORK = 1024
 
 @_jit
 def _carve(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                      np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Return views of work: rhs_into's scratch M, Mr, Ic, tmp, s33, dinv, rr, aux."""
+                                      np.ndarray, np.ndarray]:
+    """Return views of work: rhs_into's scratch M, Mr, Ic, dinv, rr, aux."""
     return (work[_W_M:_W_MR].reshape((10, 10)), work[_W_MR:_W_IC].reshape((10, 10)),
-            work[_W_IC:_W_TMP].reshape((1, 2, 6, 6)), work[_W_TMP:_W_S33].reshape((6, 6)),
-            work[_W_S33:_W_DINV].reshape((3, 3, 3)), work[_W_DINV:_W_RR], work[_W_RR:_W_AUX],
+            work[_W_IC:_W_DINV].reshape((1, 2, 6, 6)), work[_W_DINV:_W_RR], work[_W_RR:_W_AUX],
             work[_W_AUX:N_WORK_RHS])
 
 
 @_jit
 def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
              hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int,
-             M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, tmp: np.ndarray, s33: np.ndarray,
-             dinv: np.ndarray, rr: np.ndarray, aux: np.ndarray, xd: np.ndarray, xo: int) -> int:
+             M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, dinv: np.ndarray, rr: np.ndarray,
+             aux: np.ndarray, xd: np.ndarray, xo: int) -> int:
     """Continuous-time right-hand side f(t, x, u) into ``xd[xo:xo+NX]``, u = ``us[iu]``.
 
     Returns 0, or -1 if M is not SPD.  The arrays from ``M`` to ``aux`` are scratch
@@ -613,15 +625,15 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         for b in range(6):
             Ic[0, 1, a, b] = inert[0, 1, a, b]
             Ic[0, 0, a, b] = inert[0, 0, a, b]
-    _add_child_inertia(c2, s2, r2, inert, _IA, _LINK2, Ic, _HULL, _LINK1, tmp, s33)
+    _add_child_inertia(c2, s2, r2, inert, _IA, _LINK2, Ic, _HULL, _LINK1)
     if full_rotor:
-        _add_child_inertia(c4, s4, r4, inert, _IA, _ROTOR2, Ic, _HULL, _LINK1, tmp, s33)
+        _add_child_inertia(c4, s4, r4, inert, _IA, _ROTOR2, Ic, _HULL, _LINK1)
     # decoupled: the base block is the frozen-payload vehicle inertia inert[0, 0]
     # (model.build_kernel_params), already in Ic[0, 0]
     if not decoupled:
-        _add_child_inertia(c1, s1, r1, Ic, _HULL, _LINK1, Ic, _HULL, _HULL, tmp, s33)
+        _add_child_inertia(c1, s1, r1, Ic, _HULL, _LINK1, Ic, _HULL, _HULL)
         if full_rotor:
-            _add_child_inertia(c3, s3, r3, inert, _IA, _ROTOR1, Ic, _HULL, _HULL, tmp, s33)
+            _add_child_inertia(c3, s3, r3, inert, _IA, _ROTOR1, Ic, _HULL, _HULL)
     # joint 2 (child of 1): M77, M67, base column 7
     f = _col1(inert, _IA, _LINK2)
     M[7, 7] = f[1]
@@ -758,7 +770,7 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
     nx = x.shape[0]
     if work.shape[0] < N_WORK_RHS + 5 * nx:
         return 3, -1, t0
-    M, Mr, Ic, tmp, s33, dinv, rr, aux = _carve(work)
+    M, Mr, Ic, dinv, rr, aux = _carve(work)
     # stage derivatives k1..k4 (stage j at [j nx, (j + 1) nx)) and the stage state
     ks = work[N_WORK_RHS:N_WORK_RHS + 4 * nx]
     xt = work[N_WORK_RHS + 4 * nx:N_WORK_RHS + 5 * nx]
@@ -780,8 +792,8 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
                 for k in range(nx):
                     xt[k] = out[k] + h * ks[j0 + k]
                 ts = t + h
-            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, us, iu, M, Mr, Ic, tmp, s33,
-                        dinv, rr, aux, ks, stage * nx) != 0:
+            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, us, iu, M, Mr, Ic, dinv, rr,
+                        aux, ks, stage * nx) != 0:
                 return 2, -1, t
         for k in range(nx):
             out[k] += dt / 6.0 * (ks[k] + 2.0 * ks[nx + k] + 2.0 * ks[2 * nx + k]
@@ -814,10 +826,10 @@ def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     constraint torque N (Q_beta - C_beta - (M zeta_dot)_beta) (MODEL.md §4.1), computed from
     the motor rows without the joint term.
     """
-    M, Mr, Ic, tmp, s33, dinv, rr, ws = _carve(work)
+    M, Mr, Ic, dinv, rr, ws = _carve(work)
     k0 = _INDEX[0]
     st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
-                  Ic, tmp, s33, dinv, rr, ws, xd, k0)
+                  Ic, dinv, rr, ws, xd, k0)
     for a in range(10):
         for b in range(10):
             mass[a, b] = M[a, b]
