@@ -23,7 +23,6 @@ import math
 import os
 from pathlib import Path
 import signal
-import struct
 import threading
 import time
 from typing import Any
@@ -36,8 +35,6 @@ __all__ = ['BagRecorder', 'close_on_signals', 'STORAGES', 'to_ns']
 
 STORAGES = ('mcap', 'sqlite3')
 _FLUSH = object()
-_CLOCK_HEADER = b'\x00\x01\x00\x00'
-_CLOCK = struct.Struct('<iI')
 
 
 def to_ns(seconds: float) -> int:
@@ -211,8 +208,7 @@ class BagRecorder:
 
     def write_clock(self, t_ns: int) -> bool:
         """Record a ``rosgraph_msgs/msg/Clock`` on ``/clock`` holding ``t_ns``."""
-        sec, nsec = _split_ns(t_ns)
-        return self.write(tp.CLOCK.name, _CLOCK_HEADER + _CLOCK.pack(sec, nsec), t_ns)
+        return self.write(tp.CLOCK.name, tp.clock_cdr(t_ns), t_ns)
 
     def write_applied_input(self, t_ns: int, step: int, dt: float, u: Sequence[float],
                             source: str) -> bool:

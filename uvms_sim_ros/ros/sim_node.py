@@ -38,10 +38,12 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
+from uvms_sim_ros.bag.topics import clock_cdr
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, load_params, STATE_NAMES, UVMSModel
 from uvms_sim_ros.ros.convert import (
@@ -167,6 +169,11 @@ class UVMSSimNode(Node):
         self._pub_odom = self.create_publisher(Odometry, 'odom', qos)
         self._pub_ee = self.create_publisher(PoseStamped, 'end_effector/pose', qos)
         self._pub_clock = self.create_publisher(Clock, '/clock', qos)
+        #: (publisher, message or None for /clock, bag topic), in publishing order
+        self._out_topics = ((self._pub_clock, None, '/clock'),
+                            (self._pub_js, self._msgs.joint_states, 'joint_states'),
+                            (self._pub_odom, self._msgs.odom, 'odom'),
+                            (self._pub_ee, self._msgs.ee_pose, 'end_effector/pose'))
         self._pub_status = self.create_publisher(DiagnosticStatus, '~/status', qos)
         self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, qos)
         self.create_subscription(Float64MultiArray, TOPIC_MOTOR, self._on_motor, qos)
@@ -398,22 +405,25 @@ class UVMSSimNode(Node):
         msgs = self._msgs
         msgs.stamp(sec, nsec)
         msgs.fill_row(row, self.u[6:8])
-        # a topic nobody subscribes to costs a count (~2 us) instead of a publish (~25 us)
-        for pub, msg in ((self._pub_clock, msgs.clock), (self._pub_js, msgs.joint_states),
-                         (self._pub_odom, msgs.odom), (self._pub_ee, msgs.ee_pose)):
-            if pub.get_subscription_count():
-                pub.publish(msg)
-        self.published_ticks += 1
+        # Each message is serialized once (serialize_message) and the CDR bytes go both to the
+        # publisher (a serialized publish skips rclpy's own conversion: 13 us instead of 22 us
+        # for odom) and to the bag. A topic nobody subscribes to costs a count (~1 us).
         rec = self.recorder
-        if rec is not None:
-            with self._rec_lock:
-                try:
-                    rec.write_clock(t_ns)
-                    rec.write('joint_states', msgs.joint_states, t_ns)
-                    rec.write('odom', msgs.odom, t_ns)
-                    rec.write('end_effector/pose', msgs.ee_pose, t_ns)
-                except BagError as exc:
-                    self._recording_failed(exc)
+        for pub, msg, topic in self._out_topics:
+            subscribed = pub.get_subscription_count() > 0
+            if not subscribed and rec is None:
+                continue
+            data = clock_cdr(t_ns) if msg is None else serialize_message(msg)
+            if subscribed:
+                pub.publish(data)
+            if rec is not None:
+                with self._rec_lock:
+                    try:
+                        rec.write(topic, data, t_ns)
+                    except BagError as exc:
+                        self._recording_failed(exc)
+                rec = self.recorder  # None after a failure
+        self.published_ticks += 1
 
     def _demo_update(self) -> None:
         """Write the demo's commands at the current simulation time into the pending input."""
