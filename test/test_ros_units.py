@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model import load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.paths import config_file
 from uvms_sim_ros.ros.convert import (
     check_current,
@@ -212,6 +212,44 @@ def test_output_messages_follow_model_outputs():
     q = msgs.odom.pose.pose.orientation
     assert (q.x, q.y, q.z, q.w) == pytest.approx(tuple(out.quaternion))
     assert msgs.ee_pose.pose.position.z == pytest.approx(out.ee_position[2])
+
+
+@pytest.mark.parametrize('world,base', [('world', 'base_link'), ('map', 'uvms1/base_link'),
+                                        ('w', 'b\u00e4se')])
+def test_output_serialization_matches_rclpy(world, base):
+    """The node's CDR templates give serialize_message's layout and values (any frame id).
+
+    Same length, and rclpy deserializes them to the very messages that fill_row builds. (The
+    bytes differ only in alignment padding, which rclpy leaves uninitialized and we zero.)
+    """
+    from rclpy.serialization import deserialize_message, serialize_message
+    params = load_params(overrides={'N': 7.0})
+    msgs = OutputMessages(world, base, params.N)
+    rng = np.random.default_rng(3)
+    for t_ns in (0, 1_500_000_000, 123_456_789_012):
+        row = rng.normal(size=len(OUTPUT_COLUMNS)).tolist()
+        tau = rng.normal(size=2)
+        fast = msgs.serialize(row, tau, t_ns)
+        msgs.stamp(*divmod(t_ns, 1_000_000_000))
+        msgs.fill_row(row, tau)
+        ref = (msgs.clock, msgs.joint_states, msgs.odom, msgs.ee_pose)
+        for data, msg in zip(fast, ref, strict=True):
+            assert len(data) == len(serialize_message(msg))
+            assert deserialize_message(data, type(msg)) == msg
+
+
+def test_cdr_template_rejects_wrong_value_count():
+    import struct
+    from uvms_sim_ros.ros.cdr import CdrTemplate
+    t = CdrTemplate()
+    t.time()
+    t.string('frame')
+    t.doubles(3)
+    assert len(t.pack(1, 2, 0.1, 0.2, 0.3)) == t.size
+    with pytest.raises(struct.error):
+        t.pack(1, 2, 0.1, 0.2)
+    with pytest.raises(struct.error):
+        t.pack(1, 2, 0.1, 0.2, 0.3, 0.4)
 
 
 def test_demo_profile():

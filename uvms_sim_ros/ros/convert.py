@@ -33,6 +33,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from uvms_sim_ros.model.layout import OUTPUT_COLUMNS
+from uvms_sim_ros.ros.cdr import CdrTemplate
 
 __all__ = ['JOINT_NAMES', 'OutputMessages', 'REJECT_KINDS', 'Rejection', 'check_current',
            'check_motor_torque', 'check_wrench']
@@ -91,6 +92,8 @@ class OutputMessages:
         self._odom_w = odom.twist.twist.angular
         self._ee_p = ee.pose.position
         self._ee_q = ee.pose.orientation
+        self._cdr_clock, self._cdr_js, self._cdr_odom, self._cdr_ee = _templates(
+            world_frame, base_frame_id)
 
     def stamp(self, sec: int, nanosec: int) -> None:
         """Set the simulation time stamp of every message (and the clock)."""
@@ -108,23 +111,11 @@ class OutputMessages:
     def fill_row(self, row: Sequence[float], tau_beta: Any) -> None:
         """Copy one output row (``UVMSModel.output_row``, OUTPUT_COLUMNS order) into the messages.
 
-        The fast path of the node: ``row`` is best a list (``row.tolist()``: one conversion
-        instead of one per field).  ``tau_beta``: the two applied motor torques (N m).
+        ``row`` is best a list (``row.tolist()``: one conversion instead of one per field).
+        ``tau_beta``: the two applied motor torques (N m, motor side).
         """
-        n = self.gear_ratio
         pos, vel, eff = self._js
-        pos[0] = row[_C_ALPHA]
-        pos[1] = row[_C_ALPHA + 1]
-        pos[2] = row[_C_BETA] / n
-        pos[3] = row[_C_BETA + 1] / n
-        vel[0] = row[_C_ALPHA_DOT]
-        vel[1] = row[_C_ALPHA_DOT + 1]
-        vel[2] = row[_C_BETA_DOT] / n
-        vel[3] = row[_C_BETA_DOT + 1] / n
-        eff[0] = row[_C_TAU]
-        eff[1] = row[_C_TAU + 1]
-        eff[2] = float(tau_beta[0]) * n
-        eff[3] = float(tau_beta[1]) * n
+        pos[:], vel[:], eff[:] = (array('d', v) for v in self._joint_values(row, tau_beta))
         p = self._odom_p
         p.x, p.y, p.z = row[_C_POS], row[_C_POS + 1], row[_C_POS + 2]
         q = self._odom_q
@@ -137,6 +128,61 @@ class OutputMessages:
         p.x, p.y, p.z = row[_C_EE], row[_C_EE + 1], row[_C_EE + 2]
         q = self._ee_q
         q.x, q.y, q.z, q.w = row[_C_EE_Q], row[_C_EE_Q + 1], row[_C_EE_Q + 2], row[_C_EE_Q + 3]
+
+    def serialize(self, row: Sequence[float], tau_beta: Any,
+                  t_ns: int) -> tuple[bytes, bytes, bytes, bytes]:
+        """Return the CDR bytes of (/clock, joint_states, odom, end_effector/pose) at ``t_ns``.
+
+        The node's fast path: the same messages :meth:`stamp` + :meth:`fill_row` would build,
+        serialized from fixed-layout templates (:mod:`uvms_sim_ros.ros.cdr`, ~1 us each) instead
+        of ``serialize_message`` (~5-15 us each). The message objects are not touched.
+        """
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        pos, vel, eff = self._joint_values(row, tau_beta)
+        p, q, e, eq = _C_POS, _C_QUAT, _C_EE, _C_EE_Q
+        odom = self._cdr_odom.pack(sec, nsec, *row[p:p + 3], *row[q:q + 4],
+                                   *row[_C_TWIST:_C_TWIST + 6])
+        ee = self._cdr_ee.pack(sec, nsec, *row[e:e + 3], *row[eq:eq + 4])
+        return (self._cdr_clock.pack(sec, nsec), self._cdr_js.pack(sec, nsec, *pos, *vel, *eff),
+                odom, ee)
+
+    def _joint_values(self, row: Sequence[float],
+                      tau_beta: Any) -> tuple[tuple[float, ...], tuple[float, ...],
+                                              tuple[float, ...]]:
+        """(position, velocity, effort) of joint1, joint2, motor1, motor2 (module docstring)."""
+        n = self.gear_ratio
+        a, ad, b, bd, tau = _C_ALPHA, _C_ALPHA_DOT, _C_BETA, _C_BETA_DOT, _C_TAU
+        return ((row[a], row[a + 1], row[b] / n, row[b + 1] / n),
+                (row[ad], row[ad + 1], row[bd] / n, row[bd + 1] / n),
+                (row[tau], row[tau + 1], float(tau_beta[0]) * n, float(tau_beta[1]) * n))
+
+
+def _templates(world_frame: str, base_frame_id: str) -> tuple[CdrTemplate, ...]:
+    """CDR layouts of Clock, JointState, Odometry and PoseStamped as the node fills them."""
+    clock = CdrTemplate()
+    clock.time()
+    js = CdrTemplate()
+    js.time()
+    js.string('')  # header.frame_id: joint states carry no frame
+    js.uint32(len(JOINT_NAMES))
+    for name in JOINT_NAMES:
+        js.string(name)
+    for _ in range(3):  # position, velocity, effort
+        js.uint32(len(JOINT_NAMES))
+        js.doubles(len(JOINT_NAMES))
+    odom = CdrTemplate()
+    odom.time()
+    odom.string(world_frame)
+    odom.string(base_frame_id)
+    odom.doubles(7)   # pose.pose: position, orientation (x, y, z, w)
+    odom.zeros(36)    # pose.covariance (ground truth)
+    odom.doubles(6)   # twist.twist: linear, angular
+    odom.zeros(36)    # twist.covariance
+    ee = CdrTemplate()
+    ee.time()
+    ee.string(world_frame)
+    ee.doubles(7)
+    return clock, js, odom, ee
 
 
 def _finite(values: tuple[float, ...] | list[float]) -> bool:

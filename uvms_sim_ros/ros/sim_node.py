@@ -38,12 +38,10 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
-from uvms_sim_ros.bag.topics import clock_cdr
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, load_params, STATE_NAMES, UVMSModel
 from uvms_sim_ros.ros.convert import (
@@ -169,11 +167,9 @@ class UVMSSimNode(Node):
         self._pub_odom = self.create_publisher(Odometry, 'odom', qos)
         self._pub_ee = self.create_publisher(PoseStamped, 'end_effector/pose', qos)
         self._pub_clock = self.create_publisher(Clock, '/clock', qos)
-        #: (publisher, message or None for /clock, bag topic), in publishing order
-        self._out_topics = ((self._pub_clock, None, '/clock'),
-                            (self._pub_js, self._msgs.joint_states, 'joint_states'),
-                            (self._pub_odom, self._msgs.odom, 'odom'),
-                            (self._pub_ee, self._msgs.ee_pose, 'end_effector/pose'))
+        #: (publisher, bag topic) in the order of OutputMessages.serialize
+        self._out_topics = ((self._pub_clock, '/clock'), (self._pub_js, 'joint_states'),
+                            (self._pub_odom, 'odom'), (self._pub_ee, 'end_effector/pose'))
         self._pub_status = self.create_publisher(DiagnosticStatus, '~/status', qos)
         self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, qos)
         self.create_subscription(Float64MultiArray, TOPIC_MOTOR, self._on_motor, qos)
@@ -398,32 +394,28 @@ class UVMSSimNode(Node):
                         self._recording_failed(exc)
 
     def _publish(self) -> None:
-        """Fill and publish the outputs at the current step (caller holds _sim_lock)."""
+        """Serialize and publish the outputs at the current step (caller holds _sim_lock).
+
+        Each message is serialized once, from fixed-layout CDR templates
+        (``OutputMessages.serialize``: ~1 us per message against ~5-15 us for rclpy's
+        conversion), and the same bytes go to the publisher (a serialized publish) and to the
+        bag. A topic nobody subscribes to costs a count (~1 us).
+        """
         t_ns = self._t_ns()
-        sec, nsec = divmod(t_ns, 1_000_000_000)
         row = self.model.output_row(self.step * self.dt, self.x, self.u).tolist()
-        msgs = self._msgs
-        msgs.stamp(sec, nsec)
-        msgs.fill_row(row, self.u[6:8])
-        # Each message is serialized once (serialize_message) and the CDR bytes go both to the
-        # publisher (a serialized publish skips rclpy's own conversion: 13 us instead of 22 us
-        # for odom) and to the bag. A topic nobody subscribes to costs a count (~1 us).
-        rec = self.recorder
-        for pub, msg, topic in self._out_topics:
-            subscribed = pub.get_subscription_count() > 0
-            if not subscribed and rec is None:
-                continue
-            data = clock_cdr(t_ns) if msg is None else serialize_message(msg)
-            if subscribed:
-                pub.publish(data)
-            if rec is not None:
-                with self._rec_lock:
-                    try:
-                        rec.write(topic, data, t_ns)
-                    except BagError as exc:
-                        self._recording_failed(exc)
-                rec = self.recorder  # None after a failure
+        data = self._msgs.serialize(row, self.u[6:8], t_ns)
+        for (pub, topic), cdr in zip(self._out_topics, data):
+            if pub.get_subscription_count():
+                pub.publish(cdr)
         self.published_ticks += 1
+        rec = self.recorder
+        if rec is not None:
+            with self._rec_lock:
+                try:
+                    for (_, topic), cdr in zip(self._out_topics, data):
+                        rec.write(topic, cdr, t_ns)
+                except BagError as exc:
+                    self._recording_failed(exc)
 
     def _demo_update(self) -> None:
         """Write the demo's commands at the current simulation time into the pending input."""
