@@ -87,15 +87,13 @@ class RunRecorder:
         ``out`` is ``model.outputs(t0 + step dt, x, u)``.
         """
         t_ns = self.t_ns(step)
-        sec, nsec = divmod(t_ns, 1_000_000_000)
-        msgs = self._msgs
-        msgs.stamp(sec, nsec)
-        msgs.fill(out, np.asarray(u, dtype=float)[6:8])
+        clock, js, odom, ee = self._msgs.serialize(out.as_row().tolist(),
+                                                   np.asarray(u, dtype=float)[6:8], t_ns)
         rec = self.recorder
-        rec.write_clock(t_ns)
-        rec.write('joint_states', msgs.joint_states, t_ns)
-        rec.write('odom', msgs.odom, t_ns)
-        rec.write('end_effector/pose', msgs.ee_pose, t_ns)
+        rec.write('/clock', clock, t_ns)
+        rec.write('joint_states', js, t_ns)
+        rec.write('odom', odom, t_ns)
+        rec.write('end_effector/pose', ee, t_ns)
 
     def close(self) -> None:
         """Finalize the bag (idempotent)."""
