@@ -12,16 +12,8 @@ export UVMS_VENV="$VENV"
 
 "$REPO/scripts/setup_env.sh"
 
-# DDS never leaves this machine; the demo uses domain 43 unless told otherwise.
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-43}"
-case ":${AMENT_PREFIX_PATH:-}:" in
-  *":$VENV:"*) ;;
-  *) export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
-esac
-export PATH="$VENV/bin:$PATH"
-export MPLBACKEND="${MPLBACKEND:-Agg}"
-export PYTHONUNBUFFERED=1
+# DDS never leaves this machine; the demo uses domain 43 unless told otherwise (scripts/env.sh).
+. "$REPO/scripts/env.sh" 43
 
 cd "$REPO"
 OUT="${UVMS_DEMO_OUT:-out/demo}"

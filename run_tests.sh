@@ -12,16 +12,8 @@ export UVMS_VENV="$VENV"
 
 "$REPO/scripts/setup_env.sh"
 
-# DDS never leaves this machine; tests use domain 42 unless told otherwise.
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
-case ":${AMENT_PREFIX_PATH:-}:" in
-  *":$VENV:"*) ;;
-  *) export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
-esac
-export PATH="$VENV/bin:$PATH"   # console scripts (uvms_sim, ...) for subprocess tests
-export MPLBACKEND="${MPLBACKEND:-Agg}"
-export PYTHONUNBUFFERED=1
+# DDS never leaves this machine; tests use domain 42 unless told otherwise (scripts/env.sh).
+. "$REPO/scripts/env.sh" 42
 
 cd "$REPO"
 echo "[run_tests] ROS_DOMAIN_ID=$ROS_DOMAIN_ID ROS_AUTOMATIC_DISCOVERY_RANGE=$ROS_AUTOMATIC_DISCOVERY_RANGE"

@@ -49,13 +49,42 @@ class ParamSpec:
             return 'true or false'
         if self.choices:
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
-        lo = '(' if self.low_open else '['
-        low = '-inf' if self.low is None else f'{self.low:g}'
-        high = 'inf' if self.high is None else f'{self.high:g}'
-        span = f'{lo}{low}, {high}]'
+        span = interval_text(self.low, self.high, self.low_open)
         if self.kind == 'float_array':
             return f'{self.length} numbers, each in {span}'
         return span
+
+
+def interval_text(low: float | None, high: float | None, low_open: bool = False) -> str:
+    """Return '[low, high]' ('(low, high]' if low_open; -inf/inf when unbounded)."""
+    lo = '(' if low_open else '['
+    a = '-inf' if low is None else f'{low:g}'
+    b = 'inf' if high is None else f'{high:g}'
+    return f'{lo}{a}, {b}]'
+
+
+def check_number(value: Any, low: float | None, high: float | None, low_open: bool,
+                 bad: str) -> float:
+    """Return ``value`` as a finite float within [low, high], else raise ConfigError(bad).
+
+    Accepted: Python and numpy ints and floats, not bools (the model and the node share this
+    check, so a parameter file, a scenario and ``ros2 param set`` agree on what is valid).
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            import numpy as np
+            if not isinstance(value, np.floating | np.integer):
+                raise ConfigError(bad)
+        except ImportError:  # pragma: no cover
+            raise ConfigError(bad) from None
+    v = float(value)
+    if not math.isfinite(v):
+        raise ConfigError(bad)
+    if low is not None and (v < low or (low_open and v == low)):
+        raise ConfigError(bad)
+    if high is not None and v > high:
+        raise ConfigError(bad)
+    return v
 
 
 def _f(name: str, unit: str, desc: str, low: float | None = None, high: float | None = None,
@@ -203,30 +232,12 @@ def _coerce(spec: ParamSpec, value: Any, origin: str) -> ParamValue:
             raise ConfigError(bad)
         return value
     if spec.kind == 'float':
-        return _check_number(spec, value, bad)
+        return check_number(value, spec.low, spec.high, spec.low_open, bad)
     if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, '__len__'):
         raise ConfigError(bad)
     if len(value) != spec.length:
         raise ConfigError(f'{bad}; got {len(value)} numbers')
-    return tuple(_check_number(spec, v, bad) for v in value)
-
-
-def _check_number(spec: ParamSpec, value: Any, bad: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np
-            if not isinstance(value, np.floating | np.integer):
-                raise ConfigError(bad)
-        except ImportError:  # pragma: no cover
-            raise ConfigError(bad) from None
-    v = float(value)
-    if not math.isfinite(v):
-        raise ConfigError(bad)
-    if spec.low is not None and (v < spec.low or (spec.low_open and v == spec.low)):
-        raise ConfigError(bad)
-    if spec.high is not None and v > spec.high:
-        raise ConfigError(bad)
-    return v
+    return tuple(check_number(v, spec.low, spec.high, spec.low_open, bad) for v in value)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model.params import check_number, interval_text
 
 __all__ = ['DEMO_CHOICES', 'NODE_SCHEMA', 'NODE_SCHEMA_BY_NAME', 'NodeConfig', 'NodeParamSpec',
            'control_steps', 'load_node_defaults', 'normalize_demo']
@@ -56,10 +57,7 @@ class NodeParamSpec:
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
         if self.kind == 'str':
             return 'a non-empty string' if self.nonempty else 'a string'
-        lo = '(' if self.low_open else '['
-        low = '-inf' if self.low is None else f'{self.low:g}'
-        high = 'inf' if self.high is None else f'{self.high:g}'
-        return f'{lo}{low}, {high}]'
+        return interval_text(self.low, self.high, self.low_open)
 
     def check(self, value: Any, origin: str = '') -> Any:
         """Return ``value`` in canonical form, or raise ConfigError naming what is wrong."""
@@ -89,16 +87,7 @@ class NodeParamSpec:
                     self.high is not None and value > self.high):
                 raise ConfigError(bad)
             return value
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(bad)
-        v = float(value)
-        if not math.isfinite(v):
-            raise ConfigError(bad)
-        if self.low is not None and (v < self.low or (self.low_open and v == self.low)):
-            raise ConfigError(bad)
-        if self.high is not None and v > self.high:
-            raise ConfigError(bad)
-        return v
+        return check_number(value, self.low, self.high, self.low_open, bad)
 
 
 def normalize_demo(value: Any) -> str:
