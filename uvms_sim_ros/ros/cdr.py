@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Fixed-layout CDR templates: serialize a message whose strings never change in ~1 us.
+"""Fixed-layout CDR templates: serialize a message whose strings never change in 1-2 us.
 
 The node publishes four messages per control period whose only variable parts are numbers
 (stamps, poses, joint values); their frame ids and joint names are fixed at start-up. A

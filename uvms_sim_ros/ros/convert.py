@@ -134,7 +134,7 @@ class OutputMessages:
         """Return the CDR bytes of (/clock, joint_states, odom, end_effector/pose) at ``t_ns``.
 
         The node's fast path: the same messages :meth:`stamp` + :meth:`fill_row` would build,
-        serialized from fixed-layout templates (:mod:`uvms_sim_ros.ros.cdr`, ~1 us each) instead
+        serialized from fixed-layout templates (:mod:`uvms_sim_ros.ros.cdr`, 1-2 us each) instead
         of ``serialize_message`` (~5-15 us each). The message objects are not touched.
         """
         sec, nsec = divmod(int(t_ns), 1_000_000_000)

@@ -397,7 +397,7 @@ class UVMSSimNode(Node):
         """Serialize and publish the outputs at the current step (caller holds _sim_lock).
 
         Each message is serialized once, from fixed-layout CDR templates
-        (``OutputMessages.serialize``: ~1 us per message against ~5-15 us for rclpy's
+        (``OutputMessages.serialize``: 1-2 us per message against ~5-15 us for rclpy's
         conversion), and the same bytes go to the publisher (a serialized publish) and to the
         bag. A topic nobody subscribes to costs a count (~1 us).
         """
