@@ -3,6 +3,7 @@
 """Unit tests of the node's helpers: node parameters, pacing, command checks, demo, messages."""
 
 import math
+import struct
 
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 import numpy as np
@@ -11,6 +12,7 @@ from std_msgs.msg import Float64MultiArray
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.paths import config_file
+from uvms_sim_ros.ros.cdr import CdrTemplate
 from uvms_sim_ros.ros.convert import (
     check_current,
     check_motor_torque,
@@ -239,8 +241,6 @@ def test_output_serialization_matches_rclpy(world, base):
 
 
 def test_cdr_template_rejects_wrong_value_count():
-    import struct
-    from uvms_sim_ros.ros.cdr import CdrTemplate
     t = CdrTemplate()
     t.time()
     t.string('frame')

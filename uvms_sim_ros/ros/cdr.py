@@ -93,7 +93,7 @@ class CdrTemplate:
 
     @property
     def size(self) -> int:
-        """Serialized size in bytes, header included."""
+        """Return the serialized size in bytes, header included."""
         return len(self._buf)
 
     def pack(self, *values: float) -> bytes:

@@ -404,7 +404,7 @@ class UVMSSimNode(Node):
         t_ns = self._t_ns()
         row = self.model.output_row(self.step * self.dt, self.x, self.u).tolist()
         data = self._msgs.serialize(row, self.u[6:8], t_ns)
-        for (pub, topic), cdr in zip(self._out_topics, data):
+        for (pub, _), cdr in zip(self._out_topics, data):
             if pub.get_subscription_count():
                 pub.publish(cdr)
         self.published_ticks += 1
