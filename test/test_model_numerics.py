@@ -2,11 +2,15 @@
 # SPDX-License-Identifier: Apache-2.0
 """Steppers and coupling modes (MODEL.md §6, §9): RK4 order, reference, divergence, 'none'."""
 
+import importlib.util
+import inspect
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from uvms_sim_ros.errors import DivergenceError
+from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.reference import integrate_reference
@@ -172,3 +176,39 @@ def test_viv_phase_is_wrapped_so_long_runs_do_not_diverge():
     # the wrapped run continues exactly like the unwrapped phase would (cos is periodic)
     z = model.step_n(y, u, 0.0, None, 100)
     assert np.all(np.isfinite(z))
+
+
+def _load_generator():
+    path = Path(__file__).resolve().parents[1] / 'scripts' / 'gen_unrolled_solve.py'
+    spec = importlib.util.spec_from_file_location('gen_unrolled_solve', path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_unrolled_solver_is_the_generators_output():
+    """kernels._solve8 is exactly what scripts/gen_unrolled_solve.py prints (no hand edits)."""
+    src = inspect.getsource(K._solve8.py_func)
+    assert src == _load_generator().generate(8)
+
+
+@pytest.mark.parametrize('n', [2, 4, 6, 8, 10])
+def test_spd_solvers_agree_with_numpy_and_reject_indefinite(n):
+    """_solve_spd (unrolled for n = 8, loops otherwise) against numpy, and its SPD check."""
+    rng = np.random.default_rng(n)
+    for trial in range(20):
+        X = rng.normal(size=(n, n))
+        M = X @ X.T + 0.05 * np.eye(n)
+        rhs = rng.normal(size=n)
+        A = np.zeros((10, 10))
+        A[:n, :n] = M
+        b = np.zeros(10)
+        b[:n] = rhs
+        assert K._solve_spd(A, b, n, np.zeros(10))
+        np.testing.assert_allclose(M @ b[:n], rhs, rtol=0, atol=1e-9 * np.abs(rhs).max()
+                                   * np.linalg.cond(M))
+        # an indefinite matrix (one negative eigenvalue) is refused
+        w, V = np.linalg.eigh(M)
+        w[trial % n] = -abs(w[trial % n])
+        A[:n, :n] = (V * w) @ V.T
+        assert not K._solve_spd(A, b, n, np.zeros(10))
