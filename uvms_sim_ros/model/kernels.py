@@ -218,16 +218,20 @@ def _bias(inert: np.ndarray, k: int, V: Vec6, A: Vec6) -> Vec6:
 
     Ia = inert[0, k] (the inertia), Ib = inert[1, k] (the one of the velocity products).
     """
-    h = _mv(inert, _IB, k, V)
-    a = _mv(inert, _IA, k, A)
+    return _add(_mv(inert, _IA, k, A), _vel_bias(inert, k, V))
+
+
+@_jit
+def _vel_bias(inert: np.ndarray, k: int, V: Vec6) -> Vec6:
+    """Velocity-product wrench V x* (Ib V) of body k: :func:`_bias` for zero acceleration."""
+    h0, h1, h2, h3, h4, h5 = _mv(inert, _IB, k, V)
     wx, wy, wz, vx, vy, vz = V
-    h0, h1, h2, h3, h4, h5 = h
-    return (a[0] + wy * h2 - wz * h1 + vy * h5 - vz * h4,
-            a[1] + wz * h0 - wx * h2 + vz * h3 - vx * h5,
-            a[2] + wx * h1 - wy * h0 + vx * h4 - vy * h3,
-            a[3] + wy * h5 - wz * h4,
-            a[4] + wz * h3 - wx * h5,
-            a[5] + wx * h4 - wy * h3)
+    return (wy * h2 - wz * h1 + vy * h5 - vz * h4,
+            wz * h0 - wx * h2 + vz * h3 - vx * h5,
+            wx * h1 - wy * h0 + vx * h4 - vy * h3,
+            wy * h5 - wz * h4,
+            wz * h3 - wx * h5,
+            wx * h4 - wy * h3)
 
 
 @_jit
@@ -629,7 +633,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     ux1, uy1, uz1 = c1 * ux0d - s1 * uz0d, uy0d, s1 * ux0d + c1 * uz0d
     ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
     # ---- inertial bias minus external loads per body (Newton-Euler) ----
-    F0 = _bias(inert, _HULL, V0, zero)
+    F0 = _vel_bias(inert, _HULL, V0)  # the hull is the base: no bias acceleration
     F1 = _bias(inert, _LINK1, V1, A1)
     F2 = _bias(inert, _LINK2, V2, A2)
     # hull: thrusters (body force and moment at O_v) and hydrostatics
