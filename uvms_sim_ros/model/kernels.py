@@ -375,11 +375,13 @@ def _skew_right(X: Mat3, rx: float, ry: float, rz: float) -> Mat3:
 
 @_jit
 def _add_child_inertia(c: float, s: float, r: Vec3, Ic: np.ndarray, iw_: int, ik: int,
-                       out: np.ndarray, ow: int, ok: int) -> None:
-    """Add X^T Ic[iw_, ik] X to out[ow, ok] for X = rot(R_y(gamma)^T) xlt(r) ([S] 2.66).
+                       base: np.ndarray, bw: int, bk: int, out: np.ndarray, ow: int,
+                       ok: int) -> None:
+    """Set out[ow, ok] = base[bw, bk] + X^T Ic[iw_, ik] X, X = rot(R_y(gamma)^T) xlt(r) ([S] 2.66).
 
-    Ic and out are (., ., 6, 6) arrays (the body inertias or the composite workspace), indexed
-    rather than sliced (no array views in the hot path).  By 3x3 blocks held in registers
+    Ic, base and out are (., ., 6, 6) arrays (the body inertias or the composite workspace),
+    indexed rather than sliced (no array views in the hot path); base may be out itself (then
+    the child is added in place).  By 3x3 blocks held in registers
     (9-tuples): rotate each block, then shift by r: with S = S(r) and the rotated blocks
     A, B, C: [[A - B S - (B S)^T - S C S, B + S C], [(B + S C)^T, C]].
     """
@@ -393,11 +395,12 @@ def _add_child_inertia(c: float, s: float, r: Vec3, Ic: np.ndarray, iw_: int, ik
     PS = _skew_right(P, rx, ry, rz)    # S C S
     for i in range(3):
         for j in range(3):
-            out[ow, ok, i, j] += A[3 * i + j] - Q[3 * i + j] - Q[3 * j + i] - PS[3 * i + j]
+            out[ow, ok, i, j] = (base[bw, bk, i, j] + A[3 * i + j] - Q[3 * i + j]
+                                 - Q[3 * j + i] - PS[3 * i + j])
             tr = B[3 * i + j] + P[3 * i + j]
-            out[ow, ok, i, 3 + j] += tr
-            out[ow, ok, 3 + j, i] += tr
-            out[ow, ok, 3 + i, 3 + j] += C[3 * i + j]
+            out[ow, ok, i, 3 + j] = base[bw, bk, i, 3 + j] + tr
+            out[ow, ok, 3 + j, i] = base[bw, bk, 3 + j, i] + tr
+            out[ow, ok, 3 + i, 3 + j] = base[bw, bk, 3 + i, 3 + j] + C[3 * i + j]
 
 
 @_jit
@@ -729,23 +732,32 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     rr[8] = Q8 - C8
     rr[9] = Q9 - C9
     # ---- mass matrix by composite rigid bodies (MODEL.md §3.1) ----
+    # Every entry of M below is either written or zeroed here, once: rows and columns of the
+    # motors (8, 9), and the vehicle-arm coupling when the modes decouple it.
     for a in range(10):
-        for b in range(10):
+        for b in range(8, 10):
             M[a, b] = 0.0
+            M[b, a] = 0.0
+    if decoupled:
+        for a in range(6):
+            for b in range(6, 8):
+                M[a, b] = 0.0
+                M[b, a] = 0.0
     # composite inertias (workspace Ic[0, 0] base, Ic[0, 1] link 1), indexed, no views
-    for a in range(6):
-        for b in range(6):
-            Ic[0, 1, a, b] = inert[0, 1, a, b]
-            Ic[0, 0, a, b] = inert[0, 0, a, b]
-    _add_child_inertia(c2, s2, r2, inert, _IA, _LINK2, Ic, _HULL, _LINK1)
+    _add_child_inertia(c2, s2, r2, inert, _IA, _LINK2, inert, _IA, _LINK1, Ic, _HULL, _LINK1)
     if full_rotor:
-        _add_child_inertia(c4, s4, r4, inert, _IA, _ROTOR2, Ic, _HULL, _LINK1)
-    # decoupled: the base block is the frozen-payload vehicle inertia inert[0, 0]
-    # (model.build_kernel_params), already in Ic[0, 0]
-    if not decoupled:
-        _add_child_inertia(c1, s1, r1, Ic, _HULL, _LINK1, Ic, _HULL, _HULL)
+        _add_child_inertia(c4, s4, r4, inert, _IA, _ROTOR2, Ic, _HULL, _LINK1, Ic, _HULL,
+                           _LINK1)
+    if decoupled:
+        # the base block is the frozen-payload vehicle inertia (model.build_kernel_params)
+        for a in range(6):
+            for b in range(6):
+                Ic[0, 0, a, b] = inert[0, 0, a, b]
+    else:
+        _add_child_inertia(c1, s1, r1, Ic, _HULL, _LINK1, inert, _IA, _HULL, Ic, _HULL, _HULL)
         if full_rotor:
-            _add_child_inertia(c3, s3, r3, inert, _IA, _ROTOR1, Ic, _HULL, _HULL)
+            _add_child_inertia(c3, s3, r3, inert, _IA, _ROTOR1, Ic, _HULL, _HULL, Ic, _HULL,
+                               _HULL)
     # joint 2 (child of 1): M77, M67, base column 7
     f = _col1(inert, _IA, _LINK2)
     M[7, 7] = f[1]
@@ -783,12 +795,17 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     n_red = iw[I_N_RED]
     if iw[I_E_IDENTITY] == 1:
         # Spong rotors leave the motor rows diagonal: solve the 8x8 block, then the motors
-        ns = 10 if full_rotor else 8
-        for a in range(ns):
-            for b in range(ns):
-                Mr[a, b] = M[a, b]
-        if not _solve_spd(Mr, rr, ns, dinv):
-            return -1
+        if full_rotor:
+            for a in range(10):
+                for b in range(10):
+                    Mr[a, b] = M[a, b]
+            ns = 10
+            if not _cholesky_solve(Mr, rr, ns, dinv):
+                return -1
+        else:
+            ns = 8
+            if not _solve8(M, rr):  # reads M, leaves it intact
+                return -1
         for a in range(ns, 10):
             rr[a] = rr[a] / M[a, a]
         for a in range(10):
