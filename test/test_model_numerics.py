@@ -212,3 +212,29 @@ def test_spd_solvers_agree_with_numpy_and_reject_indefinite(n):
         w[trial % n] = -abs(w[trial % n])
         A[:n, :n] = (V * w) @ V.T
         assert not K._solve_spd(A, b, n, np.zeros(10))
+
+
+def test_one_model_is_safe_to_step_from_several_threads():
+    """UVMSModel is re-entrant: concurrent step_n/outputs/mass_matrix give the serial results."""
+    import threading
+    model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
+    x0 = model.initial_state()
+    inputs = [_drive(0.1 * k) for k in range(4)]
+    serial = [(model.step_n(x0, u, 0.0, None, 400), model.mass_matrix(x0 + 0.01 * k))
+              for k, u in enumerate(inputs)]
+    results: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def work(k):
+        for _ in range(5):
+            x = model.step_n(x0, inputs[k], 0.0, None, 400)
+            model.outputs(0.0, x, inputs[k])
+            results[k] = (x, model.mass_matrix(x0 + 0.01 * k))
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for k in range(4):
+        np.testing.assert_array_equal(results[k][0], serial[k][0])
+        np.testing.assert_array_equal(results[k][1], serial[k][1])

@@ -312,7 +312,11 @@ def end_effector_body(p: UVMSParams, alpha: np.ndarray) -> np.ndarray:
 
 
 class UVMSModel:
-    """The UVMS of MODEL.md with one parameter set: right-hand side, RK4, outputs, energy."""
+    """The UVMS of MODEL.md with one parameter set: right-hand side, RK4, outputs, energy.
+
+    Immutable after construction and re-entrant: every call allocates its own scratch (the
+    kernels' ``work`` buffer, ~8 KB), so one model may be used from several threads.
+    """
 
     def __init__(self, params: UVMSParams) -> None:
         """Build the kernel data from validated ``params`` (compiles the kernels on first use)."""
@@ -321,9 +325,6 @@ class UVMSModel:
         self.params = params
         self.kp = build_kernel_params(params)
         self.dt_default = params.dt
-        self._buf = np.empty(L.NX)
-        self._mass = np.empty((10, 10))
-        self._aux = np.empty(12)
 
     # -- state ---------------------------------------------------------------------------
     def initial_state(self) -> np.ndarray:
@@ -350,13 +351,18 @@ class UVMSModel:
     # -- dynamics ------------------------------------------------------------------------
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """dx/dt = f(t, x, u) (MODEL.md §2-§6)."""
+        return self._rhs_and_mass(t, x, u)[0]
+
+    def _rhs_and_mass(self, t: float, x: np.ndarray,
+                      u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, u = self._check_inputs(x, u)
         xd = np.empty(L.NX)
-        if K.rhs_eval(*self.kp, float(t), x, u, xd, self._mass, self._aux,
+        mass = np.empty((10, 10))
+        if K.rhs_eval(*self.kp, float(t), x, u, xd, mass, np.empty(12),
                       np.empty(K.N_WORK)) != 0:
             raise DivergenceError(state_name='M(alpha)', time=float(t),
                                   message=f'mass matrix not positive definite at t = {t:g} s')
-        return xd
+        return xd, mass
 
     def step_n(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None,
                n: int = 1) -> np.ndarray:
@@ -408,8 +414,7 @@ class UVMSModel:
     # -- reporting -----------------------------------------------------------------------
     def mass_matrix(self, x: np.ndarray) -> np.ndarray:
         """M(alpha), 10x10 in zeta order [u v w p q r a1d a2d b1d b2d] (MODEL.md §3.1)."""
-        self.rhs(0.0, x, np.zeros(L.NU_INPUT))
-        return self._mass.copy()
+        return self._rhs_and_mass(0.0, x, np.zeros(L.NU_INPUT))[1]
 
     def output_row(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """All reported quantities at (t, x) under u as one row in OUTPUT_COLUMNS order.
