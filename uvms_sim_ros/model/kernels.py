@@ -40,9 +40,26 @@ import numpy as np
 
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
+
+
+def _without_runtime() -> dict[str, bool]:
+    """Return ``{'_nrt': False}`` if this numba can compile without its runtime, else ``{}``.
+
+    ``_nrt`` is an underscore option of numba's CPU target (tested here with numba 0.68). The
+    kernels allocate nothing, so they are correct either way; should a numba release drop the
+    option, they only pay for numba's reference counting again (about a quarter of a step).
+    """
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:  # pragma: no cover - numba reorganised
+        return {}
+    return {'_nrt': False} if hasattr(CPUTargetOptions, '_nrt') else {}
+
+
 #: nogil: a caller's other Python threads (the node's publisher) run while the model steps;
-#: _nrt=False: no reference counting (the kernels allocate nothing, module docstring)
-_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True, _nrt=False)
+#: no numba runtime: no reference counting (the kernels allocate nothing, module docstring)
+_jit = njit(cache=True, fastmath=_FASTMATH, error_model='numpy', nogil=True,
+            **_without_runtime())
 
 Vec6 = tuple[float, float, float, float, float, float]
 Vec3 = tuple[float, float, float]
