@@ -6,6 +6,7 @@ import importlib.util
 import inspect
 import math
 from pathlib import Path
+import threading
 
 import numpy as np
 import pytest
@@ -215,8 +216,7 @@ def test_spd_solvers_agree_with_numpy_and_reject_indefinite(n):
 
 
 def test_one_model_is_safe_to_step_from_several_threads():
-    """UVMSModel is re-entrant: concurrent step_n/outputs/mass_matrix give the serial results."""
-    import threading
+    """One UVMSModel, four threads: concurrent step_n, outputs, mass_matrix give serial results."""
     model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
     x0 = model.initial_state()
     inputs = [_drive(0.1 * k) for k in range(4)]
@@ -238,3 +238,23 @@ def test_one_model_is_safe_to_step_from_several_threads():
     for k in range(4):
         np.testing.assert_array_equal(results[k][0], serial[k][0])
         np.testing.assert_array_equal(results[k][1], serial[k][1])
+
+
+def test_kernels_refuse_wrong_array_sizes_instead_of_writing_out_of_bounds():
+    """The kernels run without bounds checks; each entry point checks its arrays (status 3)."""
+    model = UVMSModel(load_params())
+    x = model.initial_state()
+    u = np.zeros(L.NU_INPUT)
+    kp = model.kp
+    short = np.empty(K.N_WORK_RHS - 1)
+    assert K.rk4_n(*kp, x, u.reshape(1, -1), 0.0, 5e-4, 1, np.empty(L.NX), short)[0] == 3
+    assert K.rk4_n(*kp, x[:-1], u.reshape(1, -1), 0.0, 5e-4, 1, np.empty(L.NX),
+                   np.empty(K.N_WORK))[0] == 3
+    assert K.rk4_n(*kp, x, u[:-1].reshape(1, -1), 0.0, 5e-4, 1, np.empty(L.NX),
+                   np.empty(K.N_WORK))[0] == 3
+    assert K.rhs_eval(*kp, 0.0, x, u, np.empty(L.NX), np.empty((10, 10)), np.empty(12),
+                      short) == 3
+    assert K.output_row(*kp, 0.0, x, u, np.empty(len(L.OUTPUT_COLUMNS) - 1),
+                        np.empty(K.N_WORK)) == 3
+    assert K.rk4_n(*kp, x, u.reshape(1, -1), 0.0, 5e-4, 1, np.empty(L.NX),
+                   np.empty(K.N_WORK))[0] == 0

@@ -23,8 +23,9 @@ Everything is evaluated in velocities relative to the constant current (MODEL.md
 Speed: 6-vectors are tuples (values, kept in registers), only the 10x10 system and the
 composite inertias live in arrays.  The kernels allocate nothing: the caller passes one flat
 scratch buffer ``work`` of N_WORK floats, carved into named arrays by :func:`_carve`, so they
-run without numba's reference-counting runtime (``_nrt=False``; with it, the atomic
-increment/decrement of every array argument of every right-hand side took 28 % of a step).
+run without numba's reference-counting runtime (``_nrt=False`` where numba has it; with it,
+the atomic increment/decrement of every array argument of every right-hand side took 28 % of
+a step).  There are no bounds checks: every entry point checks its arrays' sizes (status 3).
 Helpers take indices into whole arrays, never slices, and index arguments are np.intp
 constants (:data:`_INDEX`), so each helper compiles once.  Fast-math is on without
 'nnan'/'ninf', so a NaN or inf survives to the divergence check of ``rk4_n``, which stops at
@@ -37,6 +38,10 @@ import math
 
 from numba import njit
 import numpy as np
+from uvms_sim_ros.model.layout import NU_INPUT, NX, OUTPUT_COLUMNS
+
+#: the sizes every entry point checks (the kernels run without bounds checks)
+_N_OUT = len(OUTPUT_COLUMNS)
 
 #: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
 _FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
@@ -210,8 +215,8 @@ def _sub(a: Vec6, b: Vec6) -> Vec6:
 def _mv(In: np.ndarray, w: int, k: int, m: Vec6) -> Vec6:
     """Return In[w, k] m for the 6x6 inertia In[w, k] of a (2, 5, 6, 6) array and a 6-tuple m.
 
-    Indexing the 4-D array instead of passing the view In[w, k] keeps numba from reference
-    counting a new array object per call (atomic increments dominated the step before).
+    The 4-D array is indexed rather than sliced (a view In[w, k] would be a new array object
+    per call, reference counted whenever numba's runtime is on).
     """
     m0, m1, m2, m3, m4, m5 = m
     return (
@@ -614,8 +619,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     Returns 0, or -1 if M is not SPD.  The arrays from ``M`` to ``aux`` are scratch
     (:func:`_carve`).  After the call ``M`` holds M(alpha) (10x10, zeta order) and
     ``aux`` the quantities listed at N_AUX.  Inputs and outputs are addressed by index, never
-    by slicing: every array view costs numba an atomic reference count increment/decrement
-    pair, which made up a third of the step before.
+    by slicing (module docstring).  No size checks here: the entry points check.
     """
     coupling = iw[I_COUPLING]
     decoupled = coupling == NONE or coupling == KM
@@ -910,11 +914,13 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
     and n rows give one input per step.
 
     Returns (status, index, time): status 0 ok, 1 non-finite or absurd state ``index`` at
-    ``time``, 2 mass matrix not positive definite at ``time``, 3 ``work`` too small.  The
+    ``time``, 2 mass matrix not positive definite at ``time``, 3 a wrong array size (x,
+    out, us) or ``work`` too small.  The
     quaternion is renormalised after every step (MODEL.md §9).
     """
     nx = x.shape[0]
-    if work.shape[0] < N_WORK_RHS + 5 * nx:
+    if (nx != NX or out.shape[0] != NX or us.shape[0] < 1 or us.shape[1] != NU_INPUT
+            or work.shape[0] < N_WORK_RHS + 5 * nx):
         return 3, -1, t0
     M, Mr, Ic, dinv, rr, aux = _carve(work)
     # stage derivatives k1..k4 (stage j at [j nx, (j + 1) nx)) and the stage state
@@ -964,14 +970,19 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
 def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
              hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
              xd: np.ndarray, mass: np.ndarray, aux: np.ndarray, work: np.ndarray) -> int:
-    """Evaluate one right-hand side and also return M (10x10) and aux; status as rhs_into.
+    """Evaluate one right-hand side and also return M (10x10) and aux.
 
-    work: scratch of at least N_WORK_RHS floats.
+    Returns 0, -1 if M is not positive definite, 3 if ``work`` is shorter than N_WORK_RHS (the
+    kernels run without bounds checks: every entry point checks its buffers' sizes).
 
     aux: [tau_joint1, tau_joint2, zeta_r_dot (10)]; for rigid joints tau_joint is the
     constraint torque N (Q_beta - C_beta - (M zeta_dot)_beta) (MODEL.md §4.1), computed from
     the motor rows without the joint term.
     """
+    if (x.shape[0] != NX or u.shape[0] != NU_INPUT or xd.shape[0] != NX
+            or work.shape[0] < N_WORK_RHS or aux.shape[0] < 12 or mass.shape[0] < 10
+            or mass.shape[1] < 10):
+        return 3
     M, Mr, Ic, dinv, rr, ws = _carve(work)
     k0 = _INDEX[0]
     st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
@@ -1028,7 +1039,8 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
                u: np.ndarray, row: np.ndarray, work: np.ndarray) -> int:
     """Fill ``row`` with every output in OUTPUT_COLUMNS order (layout.py); status as rhs_eval.
 
-    work: scratch of N_WORK floats (the right-hand side of rigid joints runs in it).
+    work: scratch of N_WORK floats (the right-hand side of rigid joints runs in it); status 3
+    for a wrong x, u or row length or a short work buffer.
 
     Frames per MODEL.md §1: position and quaternion world (ENU) <- base_link (FLU), Euler
     angles ZYX (theta = -asin R31, phi = atan2(R32, R33), psi = atan2(R21, R11)), the end
@@ -1036,6 +1048,9 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
     alpha2).  Flexible joints: tau_joint from the joint element at x; rigid joints: the
     constraint torque, which needs one right-hand side (rhs_eval).
     """
+    if (x.shape[0] != NX or u.shape[0] != NU_INPUT or row.shape[0] != _N_OUT
+            or work.shape[0] < N_WORK):
+        return 3
     st = 0
     tau1 = tau2 = 0.0
     if iw[I_JOINT] == RIGID:

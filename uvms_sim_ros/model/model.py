@@ -311,6 +311,15 @@ def end_effector_body(p: UVMSParams, alpha: np.ndarray) -> np.ndarray:
     return model.output_row(0.0, x, np.zeros(L.NU_INPUT))[30:33]
 
 
+def _raise_on_status(status: int, t: float) -> None:
+    """Turn a kernel status (kernels.rhs_eval / output_row) into the matching exception."""
+    if status == 3:
+        raise RuntimeError('a model kernel refused its arrays (wrong size): a bug')
+    if status != 0:
+        raise DivergenceError(state_name='M(alpha)', time=t,
+                              message=f'mass matrix not positive definite at t = {t:g} s')
+
+
 class UVMSModel:
     """The UVMS of MODEL.md with one parameter set: right-hand side, RK4, outputs, energy.
 
@@ -358,10 +367,8 @@ class UVMSModel:
         x, u = self._check_inputs(x, u)
         xd = np.empty(L.NX)
         mass = np.empty((10, 10))
-        if K.rhs_eval(*self.kp, float(t), x, u, xd, mass, np.empty(12),
-                      np.empty(K.N_WORK)) != 0:
-            raise DivergenceError(state_name='M(alpha)', time=float(t),
-                                  message=f'mass matrix not positive definite at t = {t:g} s')
+        _raise_on_status(K.rhs_eval(*self.kp, float(t), x, u, xd, mass, np.empty(12),
+                                    np.empty(K.N_WORK)), float(t))
         return xd, mass
 
     def step_n(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None,
@@ -400,6 +407,8 @@ class UVMSModel:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)
         status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out, np.empty(K.N_WORK))
+        if status == 3:
+            raise RuntimeError('kernels.rk4_n refused its arrays (wrong size): a bug')
         if status == 1:
             raise DivergenceError(state_name=L.STATE_NAMES[idx], time=tf, value=float(out[idx]))
         if status == 2:
@@ -423,7 +432,8 @@ class UVMSModel:
         """
         x, u = self._check_inputs(x, u)
         row = np.empty(len(L.OUTPUT_COLUMNS))
-        K.output_row(*self.kp, float(t), x, u, row, np.empty(K.N_WORK))
+        _raise_on_status(K.output_row(*self.kp, float(t), x, u, row, np.empty(K.N_WORK)),
+                         float(t))
         return row
 
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> Outputs:
