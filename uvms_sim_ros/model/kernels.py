@@ -831,6 +831,33 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
             rr[a] = rr[a] / M[a, a]
         for a in range(10):
             xd[z0 + a] = rr[a]
+    elif iw[I_JOINT] == RIGID:
+        # rigid joints: E = [I_v 0; 0 I_2; 0 N I_2] (v = 6 vehicle velocities, or 0 on a fixed
+        # base), so E^T M E and E^T (Q - C) are written out directly (model.reduction_matrix)
+        N = pf[P_N]
+        v = n_red - 2
+        for a in range(v):
+            for b in range(a + 1):
+                Mr[a, b] = M[a, b]
+            for j in range(2):
+                Mr[v + j, a] = M[6 + j, a] + N * M[8 + j, a]
+            dinv[a] = rr[a]
+        for i in range(2):
+            for j in range(i + 1):
+                Mr[v + i, v + j] = (M[6 + i, 6 + j] + N * (M[6 + i, 8 + j] + M[8 + i, 6 + j])
+                                    + N * N * M[8 + i, 8 + j])
+            dinv[v + i] = rr[6 + i] + N * rr[8 + i]
+        for a in range(n_red):
+            rr[a] = dinv[a]
+        if not _solve_spd(Mr, rr, n_red, dinv):
+            return -1
+        for a in range(v):
+            xd[z0 + a] = rr[a]
+        for a in range(v, 6):
+            xd[z0 + a] = 0.0
+        for j in range(2):
+            xd[z0 + 6 + j] = rr[v + j]
+            xd[z0 + 8 + j] = N * rr[v + j]
     else:
         # E^T M E zr = E^T (Q - C), zeta_dot = E zr; column a of E has the nonzeros
         # er[a, 1] at row er[a, 0] and er[a, 3] at row er[a, 2] (-1: none), model._reduction_table
