@@ -108,7 +108,7 @@ ament_pep257.main, uvms_sim_ros; print(uvms_sim_ros.__file__)') >&2 || true
   exit 1
 fi
 
-say "compiling the model kernels once into the numba cache (about 15 s; later starts: ~1 s)"
+say "compiling the model kernels once into the numba cache (about 10 s; later starts: under 1 s)"
 (cd / && "$PY" -c 'import numpy as np
 from uvms_sim_ros.model import UVMSModel, load_params
 m = UVMSModel(load_params())
