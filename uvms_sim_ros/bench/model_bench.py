@@ -11,8 +11,8 @@ friction, all hydrodynamics) with a constant current :data:`CURRENT` and the non
   fresh workspace), and inside the compiled loop (``kernels.rk4_n`` over many steps / 4);
   plus the numba call overhead alone (a no-op ``@njit`` with the same 14 arguments);
 * microseconds per RK4 step (a) the node's way, one ``step_n(x, u, t, dt, n)`` per control
-  period (``--control-period``, 20 ms: n = 40), (b) one ``step()`` call per step, and (c)
-  inside the compiled loop;
+  period (``--control-period``, default the node's 10 ms: n = 20), (b) one ``step()`` call
+  per step, and (c) inside the compiled loop;
 * the offline real-time factor (simulated seconds per wall second) of (a) and (b);
 * the ratio to MuJoCo's RK4 ``mj_step`` of the rigid stand-in built from the same parameters
   (:mod:`uvms_sim_ros.bench.mujoco_standin`), measured in the same run with the same calling
@@ -556,8 +556,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--quick', action='store_true',
                     help='short loops, 3 repeats, no start-up checks (a smoke run)')
     ap.add_argument('--repeats', type=int, default=None, help='repeats (best of; default 41)')
-    ap.add_argument('--control-period', type=float, default=0.02,
-                    help='s between step_n calls, the node-like case (default 0.02 = 40 steps)')
+    ap.add_argument('--control-period', type=float, default=None,
+                    help="s between step_n calls, the node-like case (default: the node's "
+                         'control period, 1 / node.publish_rate of msg_configs, 0.01 s)')
     ap.add_argument('--no-startup', action='store_true', help='skip the start-up subprocesses')
     ap.add_argument('--no-readonly', action='store_true',
                     help='skip the read-only install check (saves one cold compile)')
@@ -569,6 +570,9 @@ def main(argv: list[str] | None = None) -> int:
             ap.error('--repeats must be >= 1')
         sizes = Sizes(args.repeats, sizes.rhs_calls, sizes.step_calls, sizes.periods,
                       sizes.inloop_steps)
+    if args.control_period is None:
+        from uvms_sim_ros.ros.node_params import load_node_defaults
+        args.control_period = 1.0 / load_node_defaults().publish_rate
     if not args.control_period > 0.0:
         ap.error('--control-period must be positive')
 
