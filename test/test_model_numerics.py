@@ -4,8 +4,12 @@
 
 import importlib.util
 import inspect
+import json
 import math
+import os
 from pathlib import Path
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -258,3 +262,34 @@ def test_kernels_refuse_wrong_array_sizes_instead_of_writing_out_of_bounds():
                         np.empty(K.N_WORK)) == 3
     assert K.rk4_n(*kp, x, u.reshape(1, -1), 0.0, 5e-4, 1, np.empty(L.NX),
                    np.empty(K.N_WORK))[0] == 0
+
+
+def test_kernels_without_the_nrt_option_give_identical_results(tmp_path):
+    """Should numba drop its ``_nrt`` option, the kernels compile with the runtime on and agree.
+
+    A subprocess hides the option before importing the kernels (fresh numba cache) and steps
+    the default preset for 0.2 s; the result must equal this process's to rounding (fast-math
+    lets LLVM order the sums differently in the two builds: 1 ulp here).
+    """
+    model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
+    x0 = model.initial_state()
+    u = _drive(0.3)
+    expected = model.step_n(x0, u, 0.0, None, 400)
+    code = '\n'.join([
+        'import json',
+        'import numpy as np',
+        'import numba.core.cpu as cpu',
+        "owner = next(k for k in cpu.CPUTargetOptions.__mro__ if '_nrt' in vars(k))",
+        "delattr(owner, '_nrt')",
+        'from uvms_sim_ros.model import kernels as K',
+        'assert K._without_runtime() == {}',
+        'from uvms_sim_ros.model import load_params, UVMSModel',
+        "m = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))",
+        f'x = m.step_n(np.array({x0.tolist()!r}), np.array({u.tolist()!r}), 0.0, None, 400)',
+        'print(json.dumps(x.tolist()))'])
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+    proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          env=env, timeout=300, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    got = np.array(json.loads(proc.stdout.strip().splitlines()[-1]))
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
