@@ -18,6 +18,7 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.model import reduction_matrix
 from uvms_sim_ros.model.reference import integrate_reference
 
 
@@ -293,3 +294,44 @@ def test_kernels_without_the_nrt_option_give_identical_results(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     got = np.array(json.loads(proc.stdout.strip().splitlines()[-1]))
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize('overrides', [
+    {'joint': 'rigid'},
+    {'joint': 'rigid', 'coupling': 'fixed_base'},
+    {'joint': 'torsional', 'coupling': 'fixed_base'},
+    {'joint': 'hysteretic', 'coupling': 'fixed_base', 'rotor': 'full'},
+    {'joint': 'rigid', 'rotor': 'full'},
+])
+def test_reduced_systems_match_the_reduction_matrix(overrides):
+    """The kernels' written-out reductions equal E^T M E y = E^T (Q - C), zeta_dot = E y.
+
+    E is model.reduction_matrix; Q - C comes from the same state solved without reduction
+    (identity E: M zeta_u = Q - C), so the check is independent of the kernels' reduced path.
+    """
+    p = load_params(overrides={'N': 7.0, **overrides})
+    model = UVMSModel(p)
+    x = model.initial_state()
+    rng = np.random.default_rng(5)
+    x[L.ALPHA] = rng.uniform(-1.0, 1.0, 2)
+    flex = 0.0 if p.joint == 'rigid' else 1.0  # rigid: motors on their links
+    x[L.BETA] = x[L.ALPHA] * p.N + flex * rng.uniform(-1.0, 1.0, 2)
+    x[L.ALPHA_DOT] = rng.uniform(-0.5, 0.5, 2)
+    x[L.BETA_DOT] = x[L.ALPHA_DOT] * p.N + flex * rng.uniform(-1.0, 1.0, 2)
+    if p.coupling != 'fixed_base':
+        x[11:17] = rng.uniform(-0.2, 0.2, 6)
+    u = _drive(0.7)
+    u[8:11] = 0.0  # no current: zeta_dot is the acceleration of the kernels' solve
+    xd, mass, aux = np.empty(L.NX), np.empty((10, 10)), np.empty(12)
+    assert K.rhs_eval(*model.kp, 0.0, x, u, xd, mass, aux, np.empty(K.N_WORK)) == 0
+    iw_u = model.kp.iw.copy()
+    iw_u[K.I_N_RED] = 10
+    iw_u[K.I_E_IDENTITY] = 1
+    xd_u = np.empty(L.NX)
+    kp_u = model.kp._replace(iw=iw_u)
+    assert K.rhs_eval(*kp_u, 0.0, x, u, xd_u, np.empty((10, 10)), np.empty(12),
+                      np.empty(K.N_WORK)) == 0
+    q_minus_c = mass @ xd_u[11:21]
+    E = reduction_matrix(p)
+    y = np.linalg.solve(E.T @ mass @ E, E.T @ q_minus_c)
+    np.testing.assert_allclose(xd[11:21], E @ y, rtol=1e-9, atol=1e-12)

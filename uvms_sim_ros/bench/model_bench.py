@@ -9,7 +9,7 @@ friction, all hydrodynamics) with a constant current :data:`CURRENT` and the non
 * microseconds per right-hand side: through ``UVMSModel.rhs`` (the Python API: validation and
   allocation), through ``kernels.rhs_eval`` called from a Python loop (numba dispatch plus a
   fresh workspace), and inside the compiled loop (``kernels.rk4_n`` over many steps / 4);
-  plus the numba call overhead alone (a no-op ``@njit`` with the same 14 arguments);
+  plus the numba call overhead alone (a no-op ``@njit`` with the same 13 arguments);
 * microseconds per RK4 step (a) the node's way, one ``step_n(x, u, t, dt, n)`` per control
   period (``--control-period``, default the node's 10 ms: n = 20), (b) one ``step()`` call
   per step, and (c) inside the compiled loop;
@@ -111,11 +111,11 @@ class Best:
 
 
 def _noop_kernel() -> Callable[..., int]:
-    """Compile a no-op with rhs_eval's 14 arguments (the cost of a numba call from Python)."""
+    """Compile a no-op with rhs_eval's 13 arguments (the cost of a numba call from Python)."""
     from numba import njit
 
     @njit
-    def noop(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux, work):
+    def noop(pf, iw, inert, jr, hs, hsl, t, x, u, xd, mass, aux, work):
         return 0
 
     return noop
@@ -435,7 +435,7 @@ def _speed_lines(speed: dict[str, Any], period: float) -> list[str]:
     for j in JOINTS:
         lines.append(f'{j:<11} {best.cell(j + "/rhs_api"):>16} '
                      f'{best.cell(j + "/rhs_kernel"):>17} {best.cell(j + "/rhs_inloop"):>16}')
-    lines.append(f'numba call overhead from Python (no-op @njit with the same 14 arguments): '
+    lines.append(f'numba call overhead from Python (no-op @njit with the same 13 arguments): '
                  f'{best.cell(JOINTS[0] + "/noop")} us')
     j = 'hysteretic'
     api = best.wall[j + '/rhs_api'] - best.wall[j + '/rhs_kernel']

@@ -640,7 +640,7 @@ def _carve(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 
 @_jit
 def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int,
+             hsl: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int,
              M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, dinv: np.ndarray, rr: np.ndarray,
              aux: np.ndarray, xd: np.ndarray, xo: int) -> int:
     """Continuous-time right-hand side f(t, x, u) into ``xd[xo:xo+NX]``, u = ``us[iu]``.
@@ -860,63 +860,46 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
             rr[a] = rr[a] / M[a, a]
         for a in range(10):
             xd[z0 + a] = rr[a]
-    elif iw[I_JOINT] == RIGID:
-        # rigid joints: E = [I_v 0; 0 I_2; 0 N I_2] (v = 6 vehicle velocities, or 0 on a fixed
-        # base), so E^T M E and E^T (Q - C) are written out directly (model.reduction_matrix)
+    else:
+        # reduced system E^T M E zr = E^T (Q - C), zeta_dot = E zr, with the E of
+        # model.reduction_matrix written out: the first v = n_red - 2 (rigid) or 0 (flexible
+        # joints on a fixed base; flexible on a floating base is the identity case above)
+        # columns are the vehicle velocities; per joint j a rigid joint ties its motor to its
+        # link, e_{6+j} + N e_{8+j}, a flexible one keeps e_{6+j} and e_{8+j}.  Lower triangles.
+        rigid = iw[I_JOINT] == RIGID
         N = pf[P_N]
-        v = n_red - 2
+        v = n_red - 2 if rigid else 0
         for a in range(v):
             for b in range(a + 1):
                 Mr[a, b] = M[a, b]
             for j in range(2):
                 Mr[v + j, a] = M[6 + j, a] + N * M[8 + j, a]
-            dinv[a] = rr[a]
-        for i in range(2):
-            for j in range(i + 1):
-                Mr[v + i, v + j] = (M[6 + i, 6 + j] + N * (M[6 + i, 8 + j] + M[8 + i, 6 + j])
-                                    + N * N * M[8 + i, 8 + j])
-            dinv[v + i] = rr[6 + i] + N * rr[8 + i]
+            dinv[a] = rr[a]  # E^T (Q - C), parked in dinv until rr is free
+        if rigid:
+            for i in range(2):
+                for j in range(i + 1):
+                    Mr[v + i, v + j] = (M[6 + i, 6 + j]
+                                        + N * (M[6 + i, 8 + j] + M[8 + i, 6 + j])
+                                        + N * N * M[8 + i, 8 + j])
+                dinv[v + i] = rr[6 + i] + N * rr[8 + i]
+        else:
+            for i in range(4):
+                for j in range(i + 1):
+                    Mr[i, j] = M[6 + i, 6 + j]
+                dinv[i] = rr[6 + i]
         for a in range(n_red):
             rr[a] = dinv[a]
         if not _solve_spd(Mr, rr, n_red, dinv):
             return -1
-        for a in range(v):
-            xd[z0 + a] = rr[a]
-        for a in range(v, 6):
-            xd[z0 + a] = 0.0
+        for a in range(6):
+            xd[z0 + a] = rr[a] if a < v else 0.0
         for j in range(2):
-            xd[z0 + 6 + j] = rr[v + j]
-            xd[z0 + 8 + j] = N * rr[v + j]
-    else:
-        # E^T M E zr = E^T (Q - C), zeta_dot = E zr; column a of E has the nonzeros
-        # er[a, 1] at row er[a, 0] and er[a, 3] at row er[a, 2] (-1: none), model._reduction_table
-        for a in range(n_red):
-            ka1, ca1, ka2, ca2 = int(er[a, 0]), er[a, 1], int(er[a, 2]), er[a, 3]
-            for b in range(a, n_red):
-                kb1, cb1, kb2, cb2 = int(er[b, 0]), er[b, 1], int(er[b, 2]), er[b, 3]
-                acc = ca1 * cb1 * M[ka1, kb1]
-                if kb2 >= 0:
-                    acc += ca1 * cb2 * M[ka1, kb2]
-                if ka2 >= 0:
-                    acc += ca2 * cb1 * M[ka2, kb1]
-                    if kb2 >= 0:
-                        acc += ca2 * cb2 * M[ka2, kb2]
-                Mr[a, b] = acc
-                Mr[b, a] = acc
-            acc = ca1 * rr[ka1]
-            if ka2 >= 0:
-                acc += ca2 * rr[ka2]
-            dinv[a] = acc  # E^T (Q - C), parked in dinv until rr is free
-        for a in range(n_red):
-            rr[a] = dinv[a]
-        if not _solve_spd(Mr, rr, n_red, dinv):
-            return -1
-        for k in range(10):
-            xd[z0 + k] = 0.0
-        for a in range(n_red):
-            xd[z0 + int(er[a, 0])] += er[a, 1] * rr[a]
-            if er[a, 2] >= 0.0:
-                xd[z0 + int(er[a, 2])] += er[a, 3] * rr[a]
+            if rigid:
+                xd[z0 + 6 + j] = rr[v + j]
+                xd[z0 + 8 + j] = N * rr[v + j]
+            else:
+                xd[z0 + 6 + j] = rr[j]
+                xd[z0 + 8 + j] = rr[2 + j]
     # ---- kinematics (MODEL.md §2) ----
     vx, vy, vz = x[11], x[12], x[13]
     wx, wy, wz = x[14], x[15], x[16]
@@ -960,7 +943,7 @@ def _check(x: np.ndarray) -> int:
 
 @_jit
 def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-          hsl: np.ndarray, er: np.ndarray, x: np.ndarray, us: np.ndarray, t0: float, dt: float,
+          hsl: np.ndarray, x: np.ndarray, us: np.ndarray, t0: float, dt: float,
           n: int, out: np.ndarray, work: np.ndarray) -> tuple[int, int, float]:
     """Take n classical RK4 steps with zero-order hold on the input; the result goes to ``out``.
 
@@ -1000,7 +983,7 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
                 for k in range(nx):
                     xt[k] = out[k] + h * ks[j0 + k]
                 ts = t + h
-            if rhs_into(pf, iw, inert, jr, hs, hsl, er, ts, xt, us, iu, M, Mr, Ic, dinv, rr,
+            if rhs_into(pf, iw, inert, jr, hs, hsl, ts, xt, us, iu, M, Mr, Ic, dinv, rr,
                         aux, ks, stage * nx) != 0:
                 return 2, -1, t
         for k in range(nx):
@@ -1024,7 +1007,7 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
 
 @_jit
 def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-             hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
+             hsl: np.ndarray, t: float, x: np.ndarray, u: np.ndarray,
              xd: np.ndarray, mass: np.ndarray, aux: np.ndarray, work: np.ndarray) -> int:
     """Evaluate one right-hand side and also return M (10x10) and aux.
 
@@ -1041,7 +1024,7 @@ def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         return 3
     M, Mr, Ic, dinv, rr, ws = _carve(work)
     k0 = _INDEX[0]
-    st = rhs_into(pf, iw, inert, jr, hs, hsl, er, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
+    st = rhs_into(pf, iw, inert, jr, hs, hsl, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
                   Ic, dinv, rr, ws, xd, k0)
     for a in range(10):
         for b in range(10):
@@ -1091,7 +1074,7 @@ def _quat_xyzw(R00: float, R01: float, R02: float, R10: float, R11: float, R12: 
 
 @_jit
 def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
-               hs: np.ndarray, hsl: np.ndarray, er: np.ndarray, t: float, x: np.ndarray,
+               hs: np.ndarray, hsl: np.ndarray, t: float, x: np.ndarray,
                u: np.ndarray, row: np.ndarray, work: np.ndarray) -> int:
     """Fill ``row`` with every output in OUTPUT_COLUMNS order (layout.py); status as rhs_eval.
 
@@ -1115,7 +1098,7 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
         xd = work[b:b + nx]
         mass = work[b + nx:b + nx + 100].reshape((10, 10))
         aux = work[b + nx + 100:b + nx + 112]
-        st = rhs_eval(pf, iw, inert, jr, hs, hsl, er, t, x, u, xd, mass, aux, work)
+        st = rhs_eval(pf, iw, inert, jr, hs, hsl, t, x, u, xd, mass, aux, work)
         tau1, tau2 = aux[0], aux[1]
     else:
         N = pf[P_N]

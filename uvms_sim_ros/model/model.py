@@ -166,22 +166,6 @@ def reduction_matrix(p: UVMSParams) -> np.ndarray:
     return np.ascontiguousarray(np.array(cols).T)
 
 
-def _reduction_table(E: np.ndarray) -> np.ndarray:
-    """Return the kernels' form of E: row a = (k1, c1, k2, c2), column a's nonzeros c at rows k.
-
-    Every column of E has one or two nonzeros (a velocity, or a link rate with its geared
-    motor rate N alpha_dot); k2 = -1 (c2 = 0) when there is only one.
-    """
-    table = np.zeros((E.shape[1], 4))
-    for a in range(E.shape[1]):
-        rows = np.flatnonzero(E[:, a])
-        if not 1 <= rows.size <= 2:
-            raise ValueError(f'reduction column {a} has {rows.size} nonzeros, expected 1 or 2')
-        table[a, 0], table[a, 1] = rows[0], E[rows[0], a]
-        table[a, 2], table[a, 3] = (rows[1], E[rows[1], a]) if rows.size == 2 else (-1.0, 0.0)
-    return table
-
-
 class KernelArgs(NamedTuple):
     """The constant arrays every kernel takes first (see kernels.py for their layout)."""
 
@@ -192,7 +176,6 @@ class KernelArgs(NamedTuple):
     jr: np.ndarray      # (5, 3) body origins in parent coordinates
     hs: np.ndarray      # (n, 4) hull hydrostatic point forces: x, y, z (body), F_up (N)
     hsl: np.ndarray     # (4, 4) the same per link, link coordinates: rows 2n, 2n + 1 link n
-    er: np.ndarray      # (n_red, 4) velocity reduction zeta = E zeta_red (_reduction_table)
 
 
 def build_kernel_params(p: UVMSParams) -> KernelArgs:
@@ -210,8 +193,7 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     hs_rows = [[*p.r_g, -geo.weight], [*p.r_b, geo.buoyancy]]
     hsl3 = _link_hydrostatics(p)
     hsl = np.ascontiguousarray(hsl3.reshape(4, 4))
-    E = reduction_matrix(p)
-    er = _reduction_table(E)
+    E = reduction_matrix(p)  # the kernels write its structure out (rhs_into); they take n_red
     ints = {
         'coupling': _COUPLING[p.coupling], 'joint': _JOINT[p.joint],
         'rotor_full': int(p.rotor == 'full'), 'gear_paper': int(p.gear == 'paper'),
@@ -231,7 +213,7 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
         start = getattr(K, 'P_' + name.upper())
         pf[start:start + n] = values[name]
     if p.coupling not in ('none', 'km'):
-        return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl, er)
+        return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl)
     # decoupled modes (MODEL.md §6): vehicle block = hull + arm payload frozen at alpha(0);
     # the kernels use inert[:, 0] as that block, so compute it with the coupled model
     iw_full = iw.copy()
@@ -240,9 +222,8 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     iw_full[K.I_E_IDENTITY] = 1
     x0 = initial_state(p)
     M = np.zeros((10, 10))
-    K.rhs_eval(pf, iw_full, inert, jr, np.array(hs_rows), hsl, _reduction_table(np.eye(10)),
-               0.0, x0, np.zeros(L.NU_INPUT), np.zeros(L.NX), M, np.zeros(12),
-               np.empty(K.N_WORK))
+    K.rhs_eval(pf, iw_full, inert, jr, np.array(hs_rows), hsl, 0.0, x0, np.zeros(L.NU_INPUT),
+               np.zeros(L.NX), M, np.zeros(12), np.empty(K.N_WORK))
     perm = [3, 4, 5, 0, 1, 2]
     mv0 = M[:6, :6][np.ix_(perm, perm)]
     inert[0, 0] = mv0
@@ -254,7 +235,7 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
         for k in range(2):
             pt = origin + Rn @ hsl3[n, k, :3]
             hs_rows.append([*pt, hsl3[n, k, 3]])
-    return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl, er)
+    return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl)
 
 
 def initial_state(p: UVMSParams) -> np.ndarray:
