@@ -169,7 +169,7 @@ def test_root_namespace_and_explicit_namespace(tmp_path):
 
 def test_clock_cdr_matches_rclpy(tmp_path):
     """The hand-packed /clock CDR (bag and node publisher) is byte-identical to rclpy's."""
-    from uvms_sim_ros.bag.topics import clock_cdr
+    from uvms_sim_ros.ros.cdr import clock_cdr
     for t_ns in (0, 12_345_678_901, 999_999_999, 2**31 * 1_000_000_000 - 1):
         c = Clock()
         c.clock.sec, c.clock.nanosec = divmod(t_ns, 1_000_000_000)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import functools
-import struct
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -26,8 +25,7 @@ __all__ = [
     'APPLIED_INPUT', 'APPLIED_INPUT_MSGDEF', 'APPLIED_INPUT_TYPE', 'CLOCK', 'CMD_CURRENT',
     'CMD_MOTOR_TORQUE', 'CMD_WRENCH', 'COMMAND_TOPICS', 'EE_POSE', 'INPUT_NAMES_BAG',
     'JOINT_NAMES', 'JOINT_STATES', 'ODOM', 'OUTPUT_TOPICS', 'RUN_INFO', 'RUN_INFO_TYPE',
-    'TOPICS', 'TOPIC_BY_NAME', 'TopicSpec', 'clock_cdr', 'normalize_namespace', 'relative_name',
-    'resolve',
+    'TOPICS', 'TOPIC_BY_NAME', 'TopicSpec', 'normalize_namespace', 'relative_name', 'resolve',
     'typestore',
 ]
 
@@ -110,20 +108,6 @@ COMMAND_TOPICS = (CMD_WRENCH, CMD_MOTOR_TORQUE, CMD_CURRENT)
 OUTPUT_TOPICS = (JOINT_STATES, ODOM, EE_POSE)
 TOPICS = (*COMMAND_TOPICS, *OUTPUT_TOPICS, CLOCK, APPLIED_INPUT, RUN_INFO)
 TOPIC_BY_NAME = {spec.name: spec for spec in TOPICS}
-
-
-#: CDR of rosgraph_msgs/msg/Clock: encapsulation header (CDR little endian), sec, nanosec
-_CLOCK_CDR = struct.Struct('<4siI')
-_CDR_LE = b'\x00\x01\x00\x00'
-
-
-def clock_cdr(t_ns: int) -> bytes:
-    """Return the serialized (CDR) ``rosgraph_msgs/msg/Clock`` holding ``t_ns`` (int ns).
-
-    The same bytes go to the bag and, as a serialized message, to the ``/clock`` publisher.
-    """
-    sec, nsec = divmod(int(t_ns), 1_000_000_000)
-    return _CLOCK_CDR.pack(_CDR_LE, sec, nsec)
 
 
 def normalize_namespace(namespace: str | None) -> str:

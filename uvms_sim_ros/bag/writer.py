@@ -30,6 +30,7 @@ from typing import Any
 from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.runinfo import CUSTOM_DATA_KEY, RunInfo
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.ros.cdr import clock_cdr
 
 __all__ = ['BagRecorder', 'close_on_signals', 'STORAGES', 'to_ns']
 
@@ -208,7 +209,7 @@ class BagRecorder:
 
     def write_clock(self, t_ns: int) -> bool:
         """Record a ``rosgraph_msgs/msg/Clock`` on ``/clock`` holding ``t_ns``."""
-        return self.write(tp.CLOCK.name, tp.clock_cdr(t_ns), t_ns)
+        return self.write(tp.CLOCK.name, clock_cdr(t_ns), t_ns)
 
     def write_applied_input(self, t_ns: int, step: int, dt: float, u: Sequence[float],
                             source: str) -> bool:

@@ -20,9 +20,20 @@ from __future__ import annotations
 import struct
 from typing import Any
 
-__all__ = ['CdrTemplate']
+__all__ = ['CdrTemplate', 'clock_cdr']
 
 _HEADER = b'\x00\x01\x00\x00'
+#: rosgraph_msgs/msg/Clock: the header, int32 sec, uint32 nanosec (no strings, no padding)
+_CLOCK = struct.Struct('<4siI')
+
+
+def clock_cdr(t_ns: int) -> bytes:
+    """Return the serialized ``rosgraph_msgs/msg/Clock`` holding ``t_ns`` (int ns).
+
+    For the node's /clock publisher and the bag writer's ``write_clock``.
+    """
+    sec, nsec = divmod(int(t_ns), 1_000_000_000)
+    return _CLOCK.pack(_HEADER, sec, nsec)
 
 
 class CdrTemplate:

@@ -33,7 +33,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from uvms_sim_ros.model.layout import OUTPUT_COLUMNS
-from uvms_sim_ros.ros.cdr import CdrTemplate
+from uvms_sim_ros.ros.cdr import CdrTemplate, clock_cdr
 
 __all__ = ['JOINT_NAMES', 'OutputMessages', 'REJECT_KINDS', 'Rejection', 'check_current',
            'check_motor_torque', 'check_wrench']
@@ -92,8 +92,7 @@ class OutputMessages:
         self._odom_w = odom.twist.twist.angular
         self._ee_p = ee.pose.position
         self._ee_q = ee.pose.orientation
-        self._cdr_clock, self._cdr_js, self._cdr_odom, self._cdr_ee = _templates(
-            world_frame, base_frame_id)
+        self._cdr_js, self._cdr_odom, self._cdr_ee = _templates(world_frame, base_frame_id)
 
     def stamp(self, sec: int, nanosec: int) -> None:
         """Set the simulation time stamp of every message (and the clock)."""
@@ -143,8 +142,7 @@ class OutputMessages:
         odom = self._cdr_odom.pack(sec, nsec, *row[p:p + 3], *row[q:q + 4],
                                    *row[_C_TWIST:_C_TWIST + 6])
         ee = self._cdr_ee.pack(sec, nsec, *row[e:e + 3], *row[eq:eq + 4])
-        return (self._cdr_clock.pack(sec, nsec), self._cdr_js.pack(sec, nsec, *pos, *vel, *eff),
-                odom, ee)
+        return clock_cdr(t_ns), self._cdr_js.pack(sec, nsec, *pos, *vel, *eff), odom, ee
 
     def _joint_values(self, row: Sequence[float],
                       tau_beta: Any) -> tuple[tuple[float, ...], tuple[float, ...],
@@ -158,9 +156,11 @@ class OutputMessages:
 
 
 def _templates(world_frame: str, base_frame_id: str) -> tuple[CdrTemplate, ...]:
-    """CDR layouts of Clock, JointState, Odometry and PoseStamped as the node fills them."""
-    clock = CdrTemplate()
-    clock.time()
+    """CDR layouts of JointState, Odometry and PoseStamped as the node fills them.
+
+    (/clock has no strings: :func:`uvms_sim_ros.ros.cdr.clock_cdr` packs it, for the bag
+    writer too.)
+    """
     js = CdrTemplate()
     js.time()
     js.string('')  # header.frame_id: joint states carry no frame
@@ -182,7 +182,7 @@ def _templates(world_frame: str, base_frame_id: str) -> tuple[CdrTemplate, ...]:
     ee.time()
     ee.string(world_frame)
     ee.doubles(7)
-    return clock, js, odom, ee
+    return js, odom, ee
 
 
 def _finite(values: tuple[float, ...] | list[float]) -> bool:
