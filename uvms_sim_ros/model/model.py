@@ -293,7 +293,11 @@ def end_effector_body(p: UVMSParams, alpha: np.ndarray) -> np.ndarray:
 
 
 def _raise_on_status(status: int, t: float) -> None:
-    """Turn a kernel status (kernels.rhs_eval / output_row) into the matching exception."""
+    """Raise the exception of a nonzero kernel status at time t (rk4_n's 1 is handled first).
+
+    3: the kernel refused its arrays (wrong sizes: a bug); any other nonzero status: the mass
+    matrix is not positive definite (rk4_n's 2, rhs_eval's and output_row's -1).
+    """
     if status == 3:
         raise RuntimeError('a model kernel refused its arrays (wrong size): a bug')
     if status != 0:
@@ -388,13 +392,9 @@ class UVMSModel:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)
         status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out, np.empty(K.N_WORK))
-        if status == 3:
-            raise RuntimeError('kernels.rk4_n refused its arrays (wrong size): a bug')
         if status == 1:
             raise DivergenceError(state_name=L.STATE_NAMES[idx], time=tf, value=float(out[idx]))
-        if status == 2:
-            raise DivergenceError(state_name='M(alpha)', time=tf,
-                                  message=f'mass matrix not positive definite at t = {tf:g} s')
+        _raise_on_status(status, tf)
         return out
 
     def step(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None) -> np.ndarray:
