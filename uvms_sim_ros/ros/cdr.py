@@ -39,10 +39,11 @@ def clock_cdr(t_ns: int) -> bytes:
 class CdrTemplate:
     """Build the byte layout of one message field by field, then :meth:`pack` its numbers.
 
-    Fields are added in declaration order of the message definition. ``time``, ``int32`` and
-    ``doubles`` are variable: :meth:`pack` takes their values in the order they were added;
-    ``uint32``, ``string`` and ``zeros`` are constants. Example, ``rosgraph_msgs/Clock``:
-    ``t = CdrTemplate(); t.time(); data = t.pack(sec, nanosec)``.
+    Fields are added in declaration order of the message definition. ``time`` and ``doubles``
+    are variable: :meth:`pack` takes their values in the order they were added;
+    ``uint32``, ``string`` and ``zeros`` are constants. Example, ``geometry_msgs/PoseStamped``
+    in frame 'world': ``t = CdrTemplate(); t.time(); t.string('world'); t.doubles(7)``, then
+    ``t.pack(sec, nanosec, x, y, z, qx, qy, qz, qw)``.
     """
 
     def __init__(self) -> None:
@@ -74,10 +75,6 @@ class CdrTemplate:
         """Add a ``builtin_interfaces/Time`` (int32 sec, uint32 nanosec), variable."""
         self._var('i', 4)
         self._var('I', 4)
-
-    def int32(self) -> None:
-        """Add a variable int32."""
-        self._var('i', 4)
 
     def doubles(self, count: int) -> None:
         """Add ``count`` variable float64 values (a fixed array or consecutive fields)."""
