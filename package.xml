@@ -25,18 +25,23 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <!--
-    Not rosdep keys, installed with pip (see README.md, "Dependencies"):
-      rosbags  (bag I/O without rosbag2)
-      numba    (jitted model kernels)
-    pip install numba rosbags
+    *-pip keys (and mcap-ros2-support) are installed by rosdep with pip; on Ubuntu 24.04
+    (PEP 668) run rosdep with PIP_BREAK_SYSTEM_PACKAGES=1 or install them in a venv.
   -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-mypy</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
+  <!-- rosdep key for the pip package mcap-ros2-support, which pulls in the pip package mcap
+       (no rosdep key of its own); both are the independent readers of test_bag_mcap_readers -->
+  <test_depend>mcap-ros2-support</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -71,10 +71,10 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'uvms_sim = uvms_sim_ros.ros.sim_node:main',
+            'uvms_sim = uvms_sim_ros.ros.node:main',
             'uvms_demo_commander = uvms_sim_ros.ros.demo_commander:main',
             'uvms_scenario = uvms_sim_ros.scenario.cli:main',
-            'uvms_bag_replay = uvms_sim_ros.bag.replay:main',
+            'uvms_bag_replay = uvms_sim_ros.ros.replay:main',
             'uvms_bag_compare = uvms_sim_ros.bag.compare:main',
             'uvms_bag_resim = uvms_sim_ros.bag.resim:main',
             'uvms_benchmark = uvms_sim_ros.bench.model_bench:main',

@@ -1,11 +1,11 @@
 # uvms_sim_ros parameters: a ROS 2 parameter file (ros2 run uvms_sim_ros uvms_sim --ros-args
 # --params-file <this file>). It is the ONE place where the model defaults live: the offline
 # tools read the `model` group too. Units and ranges: uvms_sim_ros/model/params.py (PARAM_SCHEMA).
-# Defaults = MODEL.md §0 "default (physical)": Table I values [P] and §7 defaults [R].
+# Defaults = docs/MODEL.md §0 "default (physical)": Table I values [P] and §7 defaults [R].
 /**:
   ros__parameters:
     model:
-      # switches (MODEL.md §0)
+      # switches (docs/MODEL.md §0)
       coupling: full                  # fixed_base | none | km | full
       joint: hysteretic               # rigid | torsional | hysteretic
       rotor: spong                    # spong | full
@@ -38,7 +38,7 @@
       St: 2.0
       viv_phase0: 0.0                 # rad
       added_mass_axial_factor: 0.1
-      # arm, Table I and MODEL.md §7
+      # arm, Table I and docs/MODEL.md §7
       m_link: [1.5708, 1.5708]        # kg
       l_link: [0.2, 0.2]              # m
       d_link: [0.025, 0.025]          # m
@@ -52,7 +52,7 @@
       J_t_ratio: 0.5
       c_alpha: [0.02, 0.02]           # N m s/rad
       c_beta: [0.02, 0.02]            # N m s/rad
-      # joints (MODEL.md §4)
+      # joints (docs/MODEL.md §4)
       N: 1.0
       k_l: 0.6                        # N m/rad (also the Bouc-Wen K)
       c_j: 0.2                        # N m s/rad
@@ -68,14 +68,14 @@
       mu_s: 0.1
       lambda_f: 0.5                   # s/rad
       k_m: 0.0                        # N m/rad
-      # initial state (MODEL.md §7)
+      # initial state (docs/MODEL.md §7)
       position0: [0.0, 0.0, 0.0]
       euler0: [0.0, 0.0, 0.0]
       alpha0: [1.5707963267948966, 0.0]
-      # integration (MODEL.md §9)
+      # integration (docs/MODEL.md §9)
       dt: 0.0005                      # s
     node:
-      # node parameters (uvms_sim_ros/ros/node_params.py NODE_SCHEMA; docs/ROS.md)
+      # node parameters (uvms_sim_ros/sim/config.py NODE_SCHEMA; docs/PARAMETERS.md)
       # the physics step is model.dt; the control period 1/publish_rate must be a multiple of it
       publish_rate: 100.0             # Hz (control period 10 ms = 20 physics steps)
       real_time_factor: 1.0           # live; 0 = as fast as possible

@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Print the unrolled SPD solver ``_solve<n>`` of uvms_sim_ros/model/kernels.py.
+"""Write the unrolled SPD solver module uvms_sim_ros/model/solve8_generated.py.
 
 The kernels solve M(alpha) zeta_dot = Q - C with a dense 8x8 system in the common cases
 (floating base with Spong rotors, or rigid joints). A loop Cholesky of that size is
 latency-bound on its short inner loops and square roots (~190 ns here); an unrolled Cholesky
 on scalars takes ~85 ns, the unrolled L D L^T this script writes ~55 ns (one division and no
-square root per column). This script is the source of that code: ``test_model_numerics`` checks
-that kernels.py holds exactly its output. Usage: ``python scripts/gen_unrolled_solve.py 8``.
+square root per column). This script is the source of that module: ``test_model_numerics`` checks
+that the file holds exactly its output. Usage:
+``python scripts/gen_unrolled_solve.py 8 > uvms_sim_ros/model/solve8_generated.py``.
 """
 
 import sys
@@ -16,16 +17,36 @@ import sys
 WIDTH = 99
 
 
+HEADER = """\
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+# GENERATED FILE: written by scripts/gen_unrolled_solve.py; do not edit by hand.
+\"\"\"Unrolled L D L^T solve of the kernels' 8x8 mass-matrix system (generated code).\"\"\"
+
+from __future__ import annotations
+
+import numpy as np
+from uvms_sim_ros.model.jit import jit
+
+
+"""
+
+
+def module(n: int) -> str:
+    """Return the whole generated module: :data:`HEADER` and ``solve<n>``."""
+    return HEADER + generate(n)
+
+
 def generate(n: int) -> str:
-    """Return the source of ``_solve<n>`` (decorator included), wrapped at WIDTH columns.
+    """Return the source of ``solve<n>`` (decorator included), wrapped at WIDTH columns.
 
     Square-root-free Cholesky A = L D L^T, unrolled: w_ij = L_ij d_j is the numerator of
     L_ij, so each column's critical path is one division (no square root), and the solve
     L y = b, x = D^-1 y - L^T-part has no divisions at all.
     """
     lines = [
-        '@_jit',
-        f'def _solve{n}(A: np.ndarray, b: np.ndarray) -> bool:',
+        '@jit',
+        f'def solve{n}(A: np.ndarray, b: np.ndarray) -> bool:',
         f'    """Solve A[:{n}, :{n}] y = b[:{n}] in place by an unrolled L D L^T factorization.',
         '',
         '    Reads the lower triangle of A and leaves A unchanged; False if it is not positive',
@@ -76,4 +97,4 @@ def _wrap(line: str) -> str:
 
 
 if __name__ == '__main__':
-    sys.stdout.write(generate(int(sys.argv[1]) if len(sys.argv) > 1 else 8))
+    sys.stdout.write(module(int(sys.argv[1]) if len(sys.argv) > 1 else 8))

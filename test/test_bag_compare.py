@@ -6,6 +6,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from uvms_sim_ros.bag import BagRecorder, to_ns
 from uvms_sim_ros.bag.compare import compare_tracks, load_tracks, main, QUANTITIES
@@ -33,19 +34,19 @@ def _write_bag(path, t, storage='mcap', **kw):
         p, q = o.pose.pose.position, o.pose.pose.orientation
         p.x, p.y, p.z = c['x'][i], c['y'][i], c['z'][i]
         q.x, q.y, q.z, q.w = c['qx'][i], c['qy'][i], c['qz'][i], c['qw'][i]
-        rec.write('odom', o, t_ns)
+        rec.write('odom', serialize_message(o), t_ns)
         js = JointState()
         js.header.stamp.sec, js.header.stamp.nanosec = sec, nsec
         js.name = ['joint1', 'joint2', 'motor1', 'motor2']
         js.position = [c['alpha1'][i], c['alpha2'][i], 0.0, 0.0]
         js.velocity = js.effort = [0.0] * 4
-        rec.write('joint_states', js, t_ns)
+        rec.write('joint_states', serialize_message(js), t_ns)
         ee = PoseStamped()
         ee.header.stamp.sec, ee.header.stamp.nanosec = sec, nsec
         ee.pose.position.x, ee.pose.position.y, ee.pose.position.z = (
             c['x_e'][i], c['y_e'][i], c['z_e'][i])
         ee.pose.orientation.w = 1.0
-        rec.write('end_effector/pose', ee, t_ns)
+        rec.write('end_effector/pose', serialize_message(ee), t_ns)
     rec.close()
     return path
 
@@ -147,7 +148,7 @@ def test_checked_quantity_missing_fails(tmp_path, capsys):
     rec = BagRecorder(tmp_path / 'odom_only', threaded=False, namespace='/uvms')
     o = Odometry()
     o.pose.pose.orientation.w = 1.0
-    rec.write('odom', o, 0)
+    rec.write('odom', serialize_message(o), 0)
     rec.close()
     assert main([str(a), str(tmp_path / 'odom_only'), '--tol', '10']) == 1
     assert 'not compared' in capsys.readouterr().out

@@ -10,7 +10,7 @@ import pytest
 from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import StoragePlugin, Writer
 from uvms_sim_ros.bag import BagRecorder, open_bag
-from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.typestore import typestore
 from uvms_sim_ros.errors import BagError
 
 SUFFIX = {'mcap': '.mcap', 'sqlite3': '.db3'}
@@ -135,7 +135,7 @@ def test_type_mismatch(tmp_path, storage):
     plugin = StoragePlugin.MCAP if storage == 'mcap' else StoragePlugin.SQLITE3
     with Writer(bag, version=9, storage_plugin=plugin) as writer:
         conn = writer.add_connection('/uvms/odom', 'geometry_msgs/msg/PoseStamped',
-                                     typestore=tp.typestore())
+                                     typestore=typestore())
         writer.write(conn, 0, serialize_message(PoseStamped()))
     with pytest.raises(BagError) as info:
         open_bag(bag)
@@ -146,7 +146,7 @@ def test_type_mismatch(tmp_path, storage):
 def test_bad_run_info(tmp_path):
     """run_info that is not the expected YAML."""
     rec = BagRecorder(tmp_path / 'bag')
-    rec.write('run_info', tp.typestore().types['std_msgs/msg/String'](data='dt: [1, 2'), 0)
+    rec.write('run_info', typestore().types['std_msgs/msg/String'](data='dt: [1, 2'), 0)
     rec.close()
     with pytest.raises(BagError) as info:
         open_bag(tmp_path / 'bag')

@@ -15,7 +15,8 @@ from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
 from uvms_sim_ros.bag import open_bag, resim
-from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.reader import read_raw
+from uvms_sim_ros.wire import topics as tp
 
 REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'
 
@@ -76,12 +77,19 @@ def test_reference_node_bag():
 
 
 def test_resimulated_bag(tmp_path):
-    """A bag written by uvms_bag_resim --out (rosbags-native and rclpy messages)."""
+    """A bag written by uvms_bag_resim --out (encoder bytes and copied command bytes)."""
     assert resim.main([str(REFERENCE), '--out', str(tmp_path / 'resim')]) == 0
     _check_against_rosbags(tmp_path / 'resim')
     theirs, _ = _mcap_decode(tmp_path / 'resim')
     assert len(theirs['/uvms/cmd/motor_torque']) == 61
-    assert len(theirs['/uvms/cmd/current'][0][1].header.frame_id) == 0
+    # the commands are copied as recorded (their bytes, so their frame ids too)
+    names = ('cmd/wrench', 'cmd/motor_torque', 'cmd/current')
+    copied, original = read_raw(tmp_path / 'resim', names)[0], read_raw(REFERENCE, names)[0]
+    assert [(m.topic, m.t_ns, m.data) for m in copied] == \
+        [(m.topic, m.t_ns, m.data) for m in original]
+    first, _ = _mcap_decode(REFERENCE)
+    assert theirs['/uvms/cmd/current'][0][1].header.frame_id == \
+        first['/uvms/cmd/current'][0][1].header.frame_id
 
 
 @pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))

@@ -22,8 +22,9 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
-from uvms_sim_ros.bag import compare, open_bag, replay, resim
+from uvms_sim_ros.bag import compare, open_bag, resim
 from uvms_sim_ros.bag.reader import RawMessage
+from uvms_sim_ros.ros import replay
 
 REFERENCE = Path(__file__).resolve().parent / 'resources' / 'reference_bag'
 #: a DDS domain of its own per process (50..89; the suite's default is 42, the ros tests use
@@ -158,7 +159,7 @@ def ros_domain():
 
 def test_replay_into_live_node(tmp_path, ros_domain):
     """uvms_bag_replay --clock drives a fresh node; compare accepts it within REPLAY_TOL."""
-    from uvms_sim_ros.ros.sim_node import UVMSSimNode
+    from uvms_sim_ros.ros.node import UVMSSimNode
 
     out = tmp_path / 'replayed'
     sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
@@ -179,7 +180,7 @@ def test_replay_into_live_node(tmp_path, ros_domain):
         sim.start()
         line = proc.stdout.readline()
         assert line.startswith('replaying 183 commands'), line + proc.stdout.read()
-        assert sim.finished.wait(WAIT), 'node.duration not reached'
+        assert sim.loop.finished.wait(WAIT), 'node.duration not reached'
         rest, _ = proc.communicate(timeout=WAIT)
         assert proc.returncode == 0, rest
         assert 'sent 183 commands' in rest

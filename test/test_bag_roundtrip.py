@@ -13,9 +13,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from uvms_sim_ros.bag import BagRecorder, open_bag, RunInfo, to_ns
-from uvms_sim_ros.bag import topics as tp
-from uvms_sim_ros.bag.reader import quaternion_to_euler
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
+from uvms_sim_ros.wire import topics as tp
 import yaml
 
 STORAGES = ('mcap', 'sqlite3')
@@ -60,18 +60,18 @@ def record_synthetic(path, storage, namespace='/uvms', threaded=True, **kwargs):
         o.x, o.y, o.z, o.w = q
         tw = odom.twist.twist
         tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z = twist
-        rec.write('odom', odom, t_ns)
+        rec.write('odom', serialize_message(odom), t_ns)
         js = JointState()
         _stamp(js, t_ns)
         js.name = list(tp.JOINT_NAMES)
         joints = np.arange(12, dtype=float).reshape(3, 4) * 0.01 * k
         js.position, js.velocity, js.effort = [list(r) for r in joints]
-        rec.write('joint_states', js, t_ns)
+        rec.write('joint_states', serialize_message(js), t_ns)
         ee = PoseStamped()
         _stamp(ee, t_ns)
         ee.pose.position.x, ee.pose.position.y, ee.pose.position.z = pos[::-1]
         ee.pose.orientation.w = 1.0
-        rec.write('end_effector/pose', ee, t_ns)
+        rec.write('end_effector/pose', serialize_message(ee), t_ns)
         for key, value in (('t', t_ns * 1e-9), ('pos', pos), ('quat', q), ('twist', twist),
                            ('joints', joints), ('ee', pos[::-1])):
             exp[key].append(value)
@@ -84,11 +84,11 @@ def record_synthetic(path, storage, namespace='/uvms', threaded=True, **kwargs):
             rec.write('cmd/wrench', serialize_message(w), t_ns)   # already-serialized CDR
             m = Float64MultiArray()
             m.data = [0.5 * k, -0.5 * k]
-            rec.write('cmd/motor_torque', m, t_ns)
+            rec.write('cmd/motor_torque', serialize_message(m), t_ns)
             c = Vector3Stamped()
             _stamp(c, t_ns)
             c.vector.x, c.vector.y, c.vector.z = 0.1, 0.2, float(k)
-            rec.write('cmd/current', c, t_ns)
+            rec.write('cmd/current', serialize_message(c), t_ns)
             u = np.arange(11.0) + k
             rec.write_applied_input(t_ns, k, DT, u, 'cmd/wrench')
             exp['wrench'].append(wrench)
@@ -116,7 +116,7 @@ def test_roundtrip_every_topic(tmp_path, storage, threaded):
     np.testing.assert_array_equal(bag.odom['position'], exp['pos'])
     np.testing.assert_array_equal(bag.odom['quaternion'], exp['quat'])
     np.testing.assert_array_equal(bag.odom['twist'], exp['twist'])
-    np.testing.assert_allclose(bag.odom['euler'], quaternion_to_euler(exp['quat']))
+    np.testing.assert_allclose(bag.odom['euler'], quat_xyzw_to_euler(exp['quat']))
     np.testing.assert_array_equal(bag.joint_states['position'], exp['joints'][:, 0])
     np.testing.assert_array_equal(bag.joint_states['alpha'], exp['joints'][:, 0, :2])
     np.testing.assert_array_equal(bag.joint_states['motor_velocity'], exp['joints'][:, 1, 2:])
@@ -169,7 +169,7 @@ def test_root_namespace_and_explicit_namespace(tmp_path):
 
 def test_clock_cdr_matches_rclpy(tmp_path):
     """The hand-packed /clock CDR (bag and node publisher) is byte-identical to rclpy's."""
-    from uvms_sim_ros.ros.cdr import clock_cdr
+    from uvms_sim_ros.wire.cdr import clock_cdr
     for t_ns in (0, 12_345_678_901, 999_999_999, 2**31 * 1_000_000_000 - 1):
         c = Clock()
         c.clock.sec, c.clock.nanosec = divmod(t_ns, 1_000_000_000)
@@ -256,15 +256,19 @@ def test_existing_path_is_bag_error(tmp_path, threaded):
 def test_write_type_checks(tmp_path):
     """A known topic with the wrong type, or unknown bytes without msgtype, is a BagError."""
     rec = BagRecorder(tmp_path / 'bag')
+    pose = serialize_message(PoseStamped())
     with pytest.raises(BagError, match='carries nav_msgs/msg/Odometry, got geometry_msgs'):
-        rec.write('odom', PoseStamped(), 0)
+        rec.write('odom', pose, 0, msgtype='geometry_msgs/msg/PoseStamped')
     with pytest.raises(BagError, match='msgtype='):
         rec.write('my/topic', b'\x00\x01\x00\x00', 0)
     with pytest.raises(BagError, match='cannot record a dict'):
         rec.write('odom', {'x': 1}, 0)
-    rec.write('my/topic', Float64MultiArray(), 0)
+    with pytest.raises(BagError, match='cannot record a PoseStamped.*serialize_message'):
+        rec.write('my/topic', PoseStamped(), 0)  # an rclpy message: serialize it first
+    rec.write('my/topic', serialize_message(Float64MultiArray()), 0,
+              msgtype='std_msgs/msg/Float64MultiArray')
     with pytest.raises(BagError, match='was recorded as std_msgs/msg/Float64MultiArray'):
-        rec.write('my/topic', PoseStamped(), 1)
+        rec.write('my/topic', pose, 1, msgtype='geometry_msgs/msg/PoseStamped')
     with pytest.raises(ValueError, match='11'):
         rec.write_applied_input(0, 0, DT, [1.0, 2.0], 'x')
     rec.close()

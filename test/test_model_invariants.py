@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Physics invariants of MODEL.md §9: energy, energy budget, momentum, Galilean invariance."""
+"""Physics invariants of docs/MODEL.md §9: energy, energy budget, momentum, Galilean invariance."""
 
 import math
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.model.model import quat_to_rot
 from uvms_sim_ros.model.reference import integrate_reference, integrate_rk4
+from uvms_sim_ros.model.rotations import quat_to_rot
 
-#: switches that remove every dissipative and active element (MODEL.md §9.1)
+#: switches that remove every dissipative and active element (docs/MODEL.md §9.1)
 CONSERVATIVE = {'hull_damping': [0.0] * 6, 'quadratic_drag': False, 'viv_hull': False,
                 'viv_links': False, 'friction': False, 'c_j': 0.0, 'c_alpha': [0.0, 0.0],
                 'c_beta': [0.0, 0.0], 'hull_added_mass_coriolis': True, 'joint': 'torsional'}
@@ -48,7 +48,7 @@ def test_energy_is_conserved_without_dissipation(extra):
 
 
 def test_energy_with_paper_gearing_is_not_conserved_for_n_not_1():
-    """Regression guard for MODEL.md §4.2: eq 16 without 1/N injects power for N != 1."""
+    """Regression guard for docs/MODEL.md §4.2: eq 16 without 1/N injects power for N != 1."""
     p = load_params(overrides={**CONSERVATIVE, 'N': 10.0, 'gear': 'paper'})
     model = UVMSModel(p)
     x0 = _excited_state(model)
@@ -69,7 +69,7 @@ def test_rk4_energy_drift_at_default_step_is_small():
 
 @pytest.mark.parametrize('joint', ['hysteretic', 'torsional', 'rigid'])
 def test_energy_budget_with_dissipation_never_exceeds_input_work(joint):
-    """dE/dt <= input power (MODEL.md §9.2): friction, hysteresis, damping, drag dissipate."""
+    """dE/dt <= input power (docs/MODEL.md §9.2): friction, hysteresis, damping, drag dissipate."""
     p = load_params(overrides={'joint': joint, 'viv_hull': False,
                                'hull_added_mass_coriolis': True})
     model = UVMSModel(p)
@@ -101,7 +101,7 @@ def test_energy_budget_with_dissipation_never_exceeds_input_work(joint):
 
 
 def _momenta(model, x):
-    """World linear momentum R p_v and angular momentum R p_w + p x R p_v (MODEL.md §9.3)."""
+    """World linear momentum R p_v and angular momentum R p_w + p x R p_v (docs/MODEL.md §9.3)."""
     M = model.mass_matrix(x)
     pz = M @ x[L.ZETA]
     R = quat_to_rot(x[L.Q])
@@ -157,7 +157,7 @@ def test_constant_current_is_a_galilean_frame_shift():
 
 
 def test_free_neutral_vehicle_drifts_with_the_current():
-    """The Galilean check of MODEL.md §9.6: from rest, the vehicle speeds up to V_c."""
+    """The Galilean check of docs/MODEL.md §9.6: from rest, the vehicle speeds up to V_c."""
     vc = [0.05, 0.0, 0.0]
     model = UVMSModel(load_params(overrides={'current': vc, 'viv_hull': False}))
     x = model.initial_state()

@@ -1,13 +1,13 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Joint elements (MODEL.md §4, §9.4-5): friction and Bouc-Wen passivity, rigid limit."""
+"""Joint elements (docs/MODEL.md §4, §9.4-5): friction and Bouc-Wen passivity, rigid limit."""
 
 import math
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from uvms_sim_ros.model import kernels as K
+from uvms_sim_ros.model import forces as K
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
 
@@ -20,7 +20,7 @@ def test_stribeck_friction_is_passive_and_odd():
     assert np.allclose(f, -f[::-1])
     p = model.params
     # slope at zero tends to (F_C + F_S) lambda / 2; Coulomb level at high speed
-    # (the approach is very slow with the 0.1 exponent: 0.0038 at 1e-3 rad/s, MODEL.md §4.4)
+    # (the approach is very slow with the 0.1 exponent: 0.0038 at 1e-3 rad/s, docs/MODEL.md §4.4)
     assert K.friction_torque(model.kp.pf, 1e-3) / 1e-3 == pytest.approx(0.0038, abs=1e-4)
     assert K.friction_torque(model.kp.pf, 1e-30) / 1e-30 == pytest.approx(
         (p.F_C + p.F_S) * p.lambda_f / 2, rel=1e-2)
@@ -57,7 +57,7 @@ def test_bouc_wen_is_passive_and_its_energy_balance_closes(amplitude):
 
 
 def test_paper_abs_z_variant_generates_energy_regression_guard():
-    """Eq 19 as printed (|z_h|) is not passive: it must keep failing (MODEL.md §4.3, §9.4)."""
+    """Eq 19 as printed (|z_h|) is not passive: it must keep failing (docs/MODEL.md §4.3, §9.4)."""
     for amplitude in (0.1, 1.0):
         work, storage, _ = _bw_cycle('paper_abs', amplitude)
         assert work - storage < -1e-4

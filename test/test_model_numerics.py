@@ -1,9 +1,8 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Steppers and coupling modes (MODEL.md §6, §9): RK4 order, reference, divergence, 'none'."""
+"""Steppers and coupling modes (docs/MODEL.md §6, §9): RK4 order, reference, divergence, 'none'."""
 
 import importlib.util
-import inspect
 import json
 import math
 import os
@@ -15,10 +14,10 @@ import threading
 import numpy as np
 import pytest
 from uvms_sim_ros.errors import DivergenceError
+from uvms_sim_ros.model import kernel_layout, linalg, load_params, solve8_generated, UVMSModel
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
-from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.model.model import reduction_matrix
+from uvms_sim_ros.model.kernel_data import reduction_matrix
 from uvms_sim_ros.model.reference import integrate_reference
 
 
@@ -58,7 +57,7 @@ def test_default_step_agrees_with_lsoda_reference_on_the_default_preset():
     x0 = model.initial_state()
     t = np.linspace(0.0, 5.0, 11)
     u = _drive(0.0)
-    ref = integrate_reference(model, x0, t, u)  # MODEL.md: LSODA rtol 1e-8 atol 1e-10
+    ref = integrate_reference(model, x0, t, u)  # docs/MODEL.md: LSODA rtol 1e-8 atol 1e-10
     x = x0
     for k in range(1, len(t)):
         x = model.step_n(x, u, t[k - 1], None, int(round((t[k] - t[k - 1]) / model.dt_default)))
@@ -101,7 +100,7 @@ def test_non_finite_input_is_rejected_by_name(bad):
 
 
 def test_none_mode_vehicle_is_exactly_unaffected_by_arm_torques():
-    """Fig 9 property (MODEL.md §6): in 'none' the vehicle states stay exactly 0."""
+    """Fig 9 property (docs/MODEL.md §6): in 'none' the vehicle states stay exactly 0."""
     model = UVMSModel(load_params(preset='paper', overrides={'coupling': 'none'}))
     x = model.initial_state()
     for k in range(200):
@@ -126,7 +125,7 @@ def test_none_mode_unactuated_arm_stays_put_under_vehicle_motion():
 
 
 def test_full_coupling_arm_torque_moves_the_vehicle():
-    """Fig 9 in 'full' (MODEL.md §6): vehicle pitch small but nonzero, translation of mm."""
+    """Fig 9 in 'full' (docs/MODEL.md §6): vehicle pitch small but nonzero, translation of mm."""
     model = UVMSModel(load_params(preset='paper', overrides={'coupling': 'full'}))
     x = model.initial_state()
     thetas = []
@@ -193,14 +192,15 @@ def _load_generator():
 
 
 def test_unrolled_solver_is_the_generators_output():
-    """kernels._solve8 is exactly what scripts/gen_unrolled_solve.py prints (no hand edits)."""
-    src = inspect.getsource(K._solve8.py_func)
-    assert src == _load_generator().generate(8)
+    """solve8_generated.py is exactly what scripts/gen_unrolled_solve.py prints (no hand edits)."""
+    path = Path(solve8_generated.__file__)
+    assert path.read_text(encoding='utf-8') == _load_generator().module(8)
+    assert 'GENERATED FILE' in path.read_text(encoding='utf-8').splitlines()[2]
 
 
 @pytest.mark.parametrize('n', [2, 4, 6, 8, 10])
 def test_spd_solvers_agree_with_numpy_and_reject_indefinite(n):
-    """_solve_spd (unrolled for n = 8, loops otherwise) against numpy, and its SPD check."""
+    """solve_spd (unrolled for n = 8, loops otherwise) against numpy, and its SPD check."""
     rng = np.random.default_rng(n)
     for trial in range(20):
         X = rng.normal(size=(n, n))
@@ -210,14 +210,14 @@ def test_spd_solvers_agree_with_numpy_and_reject_indefinite(n):
         A[:n, :n] = M
         b = np.zeros(10)
         b[:n] = rhs
-        assert K._solve_spd(A, b, n, np.zeros(10))
+        assert linalg.solve_spd(A, b, n, np.zeros(10))
         np.testing.assert_allclose(M @ b[:n], rhs, rtol=0, atol=1e-9 * np.abs(rhs).max()
                                    * np.linalg.cond(M))
         # an indefinite matrix (one negative eigenvalue) is refused
         w, V = np.linalg.eigh(M)
         w[trial % n] = -abs(w[trial % n])
         A[:n, :n] = (V * w) @ V.T
-        assert not K._solve_spd(A, b, n, np.zeros(10))
+        assert not linalg.solve_spd(A, b, n, np.zeros(10))
 
 
 def test_one_model_is_safe_to_step_from_several_threads():
@@ -283,7 +283,8 @@ def test_kernels_without_the_nrt_option_give_identical_results(tmp_path):
         "owner = next(k for k in cpu.CPUTargetOptions.__mro__ if '_nrt' in vars(k))",
         "delattr(owner, '_nrt')",
         'from uvms_sim_ros.model import kernels as K',
-        'assert K._without_runtime() == {}',
+        'from uvms_sim_ros.model import jit',
+        'assert jit.without_runtime() == {}',
         'from uvms_sim_ros.model import load_params, UVMSModel',
         "m = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))",
         f'x = m.step_n(np.array({x0.tolist()!r}), np.array({u.tolist()!r}), 0.0, None, 400)',
@@ -325,8 +326,8 @@ def test_reduced_systems_match_the_reduction_matrix(overrides):
     xd, mass, aux = np.empty(L.NX), np.empty((10, 10)), np.empty(12)
     assert K.rhs_eval(*model.kp, 0.0, x, u, xd, mass, aux, np.empty(K.N_WORK)) == 0
     iw_u = model.kp.iw.copy()
-    iw_u[K.I_N_RED] = 10
-    iw_u[K.I_E_IDENTITY] = 1
+    iw_u[kernel_layout.I_N_RED] = 10
+    iw_u[kernel_layout.I_E_IDENTITY] = 1
     xd_u = np.empty(L.NX)
     kp_u = model.kp._replace(iw=iw_u)
     assert K.rhs_eval(*kp_u, 0.0, x, u, xd_u, np.empty((10, 10)), np.empty(12),

@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Model structure: mass matrix, textbook blocks, kinematics, frames (MODEL.md §1-3, §9.5-6)."""
+"""Model structure: mass matrix, textbook blocks, kinematics, frames (docs/MODEL.md §1-3, §9)."""
 
 import math
 
@@ -9,12 +9,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.model.model import (
-    euler_to_quat,
-    geometry,
-    quat_to_rot,
-    rot_to_euler,
-)
+from uvms_sim_ros.model.kernel_data import geometry
+from uvms_sim_ros.model.rotations import euler_to_quat, quat_to_rot, rot_to_euler
 
 
 def _state(model, alpha, rng=None):

@@ -27,11 +27,13 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
-from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.bag.reader import open_bag
+from uvms_sim_ros.errors import BagError, ConfigError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA
 from uvms_sim_ros.paths import config_file
-from uvms_sim_ros.ros.node_params import load_node_defaults, NODE_SCHEMA
-from uvms_sim_ros.ros.sim_node import UVMSSimNode
+from uvms_sim_ros.ros.demo_run import plot_demo_bag
+from uvms_sim_ros.ros.node import UVMSSimNode
+from uvms_sim_ros.sim.config import load_node_defaults, NODE_SCHEMA
 
 WAIT = 15.0  # s, upper bound of every wait
 #: a domain of its own (per process), so that a concurrent test run cannot feed this one /clock
@@ -125,6 +127,16 @@ class Client(Node):
         msg.vector.x, msg.vector.y, msg.vector.z = xyz
         self.current.publish(msg)
 
+    def wait_status(self, n, what='status reports'):
+        """Wait for ``n`` more ~/status messages (20 Hz): proof that the loop thread ran."""
+        k = self.count['status']
+        wait_until(lambda: self.count['status'] >= k + n, what=what)
+
+    def wait_clock_at(self, t_sim, what='the last /clock'):
+        """Wait until the newest /clock says ``t_sim`` (the last message has arrived)."""
+        wait_until(lambda: 'clock' in self.last and abs(self.clock() - t_sim) < 1e-9,
+                   what=f'{what} (t = {t_sim:.6f} s)')
+
     def wait_sim(self, dt_sim, what='simulation time to advance'):
         """Wait until /clock has advanced by dt_sim seconds from now."""
         wait_until(lambda: 'clock' in self.last, what='a first /clock message')
@@ -178,7 +190,7 @@ def test_surge_force_moves_odom_forward(make_sim):
     wait_until(lambda: 'odom' in c.last, what='odom')
     x0 = c.last['odom'].pose.pose.position.x
     ee0 = c.last['ee'].pose.position
-    assert (ee0.x, ee0.y, ee0.z) == pytest.approx((0.25, 0.0, -0.525))  # MODEL.md §2
+    assert (ee0.x, ee0.y, ee0.z) == pytest.approx((0.25, 0.0, -0.525))  # docs/MODEL.md §2
     c.send_wrench(force=(20.0, 0.0, 0.0))
     c.wait_sim(1.5)
     odom = c.last['odom']
@@ -199,7 +211,7 @@ def test_command_timeout_zeroes_wrench(make_sim):
     c = h.client
     c.wait_sim(0.05)
     c.send_wrench(force=(20.0, 0.0, 0.0))
-    wait_until(lambda: h.sim.accepted['cmd/wrench'] == 1, what='wrench accepted')
+    wait_until(lambda: h.sim.loop.intake.accepted['cmd/wrench'] == 1, what='wrench accepted')
     wait_until(lambda: c.status().get('u.f_u') == '20', what='f_u applied')
     t_applied = c.clock()
     wait_until(lambda: c.status().get('u.f_u') == '0', what='f_u zeroed after the timeout')
@@ -250,16 +262,16 @@ def test_pause_freezes_clock_and_step_advances_one_period(make_sim):
     resp = c.call(c.step, Trigger.Request())
     assert not resp.success and 'pause' in resp.message
     assert c.call(c.pause, SetBool.Request(data=True)).success
-    time.sleep(0.2)  # let in-flight messages arrive
+    paused_at = h.sim.sim_time  # the service holds the tick lock: no tick after it returns
+    c.wait_clock_at(paused_at, what='the last /clock before the pause')
     n0, t0 = c.count['clock'], c.clock()
-    time.sleep(0.3)
+    c.wait_status(4, what='status reports while paused')
     assert c.count['clock'] == n0, '/clock must not advance while paused'
-    assert c.clock() == t0
+    assert c.clock() == t0 and h.sim.sim_time == paused_at
     assert c.call(c.step, Trigger.Request()).success
-    wait_until(lambda: c.count['clock'] > n0, what='the /clock of the single step')
-    period = h.sim.period
-    assert c.clock() == pytest.approx(t0 + period, abs=1e-9)
-    time.sleep(0.2)
+    period = h.sim.loop.period
+    c.wait_clock_at(t0 + period, what='the /clock of the single step')
+    c.wait_status(4, what='status reports after the step')
     assert c.count['clock'] == n0 + 1, 'one step publishes exactly one /clock'
     assert c.call(c.pause, SetBool.Request(data=False)).success
     c.wait_sim(0.1, what='/clock to resume')
@@ -278,7 +290,11 @@ def test_reset_restores_initial_state(make_sim):
     resp = c.call(c.reset, Trigger.Request())
     assert resp.success, resp.message
     wait_until(lambda: c.count['odom'] > n, what='odom of the reset state')
-    time.sleep(0.1)
+    # paused: the reset's messages are the last ones; wait until both have arrived
+    t_reset = h.sim.sim_time
+    wait_until(lambda: stamp_s(c.last['odom'].header.stamp) == pytest.approx(t_reset)
+               and stamp_s(c.last['joint_states'].header.stamp) == pytest.approx(t_reset)
+               and c.count['odom'] > n, what='odom and joint_states of the reset state')
     odom, js = c.last['odom'], c.last['joint_states']
     p, q = odom.pose.pose.position, odom.pose.pose.orientation
     assert (p.x, p.y, p.z) == (0.0, 0.0, 0.0)
@@ -327,7 +343,7 @@ def test_bad_input_rejected_counted_and_publishing_continues(make_sim):
     status = c.status()
     assert all(status[f'u.{n}'] == '0' for n in ('f_u', 'tau_q', 'tau_r', 'tau_beta1',
                                                  'current_x', 'current_y'))
-    assert all(v == 0 for v in h.sim.accepted.values())
+    assert all(v == 0 for v in h.sim.loop.intake.accepted.values())
     assert c.last['status'].level == DiagnosticStatus.WARN
     # the simulation keeps running and a good command is still accepted
     c.wait_sim(0.5, what='/clock after bad input')
@@ -362,9 +378,11 @@ def test_divergence_caught_and_reset_recovers(make_sim):
     c.send_wrench(torque=(0.0, 0.0, 1.0e8))
     wait_until(lambda: c.status().get('diverged') == 'true', what='divergence reported')
     assert c.last['status'].level == DiagnosticStatus.ERROR
-    time.sleep(0.2)
+    c.wait_clock_at(h.sim.sim_time, what='the last /clock before the divergence')
+    wait_until(lambda: stamp_s(c.last['odom'].header.stamp) == pytest.approx(h.sim.sim_time),
+               what='the last odom before the divergence')
     n, t_stop = c.count['odom'], c.clock()
-    time.sleep(0.3)
+    c.wait_status(4, what='status reports after the divergence')
     assert c.count['odom'] == n, 'no output is published after a divergence'
     odom = c.last['odom']
     assert all(math.isfinite(v) for v in (odom.pose.pose.position.x,
@@ -432,12 +450,11 @@ def test_startup_configuration_errors(overrides, needle):
 
 
 def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
-    from uvms_sim_ros.bag.reader import open_bag
 
     bag = tmp_path / 'demo_bag'
     h = make_sim(node__demo='default', node__duration=10.5, node__record_path=str(bag),
                  node__record_storage='sqlite3')
-    wait_until(h.sim.finished.is_set, what='node.duration to be reached')
+    wait_until(h.sim.loop.finished.is_set, what='node.duration to be reached')
     assert h.sim.sim_time == pytest.approx(10.5)
     h.sim.stop()  # finalizes the bag
     data = open_bag(bag)
@@ -445,18 +462,17 @@ def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
     applied = data.applied_input
     assert applied['source'][0] == 'initial,demo' and set(applied['source'][1:]) == {'demo'}
     steps = applied['step']
-    assert np.all(np.diff(steps) > 0) and np.all(steps % h.sim.n_steps == 0)
+    assert np.all(np.diff(steps) > 0) and np.all(steps % h.sim.loop.n_steps == 0)
     u = np.asarray(applied['u'])
     assert u[:, 0].max() == 20.0 and u[-1].tolist() == [0.0] * 11
     odom = data.odom
     pos = odom['position']
     assert pos[-1][0] > 0.5, 'the surge phase moved the vehicle forward'
     assert pos[-1][1] > 0.05, 'the current phase pushed it to +y'
-    assert len(data.clock) == len(odom) == int(round(10.5 / h.sim.period)) + 1
+    assert len(data.clock) == len(odom) == int(round(10.5 / h.sim.loop.period)) + 1
     js = data.joint_states
     assert np.ptp(js['alpha'][:, 0]) > 0.01, 'the motor torques swung the arm'
     # the demo figure of uvms_demo is drawn from the same bag
-    from uvms_sim_ros.ros.demo_run import plot_demo_bag
 
     summary = plot_demo_bag(bag, tmp_path / 'demo.png')
     assert (tmp_path / 'demo.png').stat().st_size > 10_000
@@ -499,7 +515,7 @@ def fifo_permitted():
 def test_loop_priority_is_released_when_the_node_stops(make_sim):
     h = make_sim(node__real_time_factor=1.0)
     h.client.wait_sim(0.1)
-    loop = h.sim._thread.native_id
+    loop = h.sim.loop._thread.native_id
     if fifo_permitted():
         wait_until(lambda: os.sched_getscheduler(loop) == os.SCHED_FIFO, what='SCHED_FIFO')
         assert os.sched_getparam(loop).sched_priority == 50
@@ -508,28 +524,25 @@ def test_loop_priority_is_released_when_the_node_stops(make_sim):
         assert os.sched_getscheduler(loop) == os.SCHED_OTHER
     assert os.sched_getscheduler(0) == os.SCHED_OTHER, 'an embedded node lifts only its loop'
     h.sim.stop()
-    assert not h.sim._thread.is_alive()
-    assert h.sim._prio_active is False
+    assert not h.sim.loop._thread.is_alive()
+    assert h.sim.loop.priority_in_use == 0
 
 
 def test_recording_failure_stops_the_bag_not_the_simulation(make_sim, tmp_path):
     """A writer failure (disk full, ...) ends the recording with an error; the node goes on."""
-    from uvms_sim_ros.bag.reader import open_bag
-    from uvms_sim_ros.errors import BagError
-
     bag = tmp_path / 'failing_bag'
     h = make_sim(node__record_path=str(bag))
     h.client.wait_sim(0.5, what='some recorded periods')
-    rec = h.sim.recorder
-    assert rec is not None
+    rec = h.sim.recording._rec
+    assert rec is not None and h.sim.recording.active
 
     def broken_write(*_args, **_kwargs):
         raise BagError('No space left on device (simulated)', path=bag)
     rec.write = broken_write
-    wait_until(lambda: h.sim.recorder is None, what='the recorder to be dropped')
-    assert 'No space left' in h.sim.record_error
+    wait_until(lambda: not h.sim.recording.active, what='the recorder to be dropped')
+    assert 'No space left' in h.sim.recording.error
     h.client.wait_sim(0.5, what='the simulation to continue after the failure')
-    assert h.sim.failed is None  # the simulation loop did not die
-    assert h.sim.diverged is None
+    assert h.sim.loop.failed is None  # the simulation loop did not die
+    assert h.sim.loop.diverged is None
     data = open_bag(bag)  # finalized when the recording stopped
     assert len(data.odom) > 10

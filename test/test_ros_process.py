@@ -158,7 +158,7 @@ def test_demo_commander_drives_the_simulator(tmp_path):
     import threading
 
     from rclpy.parameter import Parameter
-    from uvms_sim_ros.ros.sim_node import UVMSSimNode
+    from uvms_sim_ros.ros.node import UVMSSimNode
 
     domain = DOMAIN + 1
     ctx = rclpy.Context()

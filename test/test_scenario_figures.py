@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""One test per figure of Section 3: the figure's claim (MODEL.md §8) as a check on the model.
+"""One test per figure of Section 3: the figure's claim (docs/MODEL.md §8) as a check on the model.
 
 Durations are shortened where the claim is already decided (the CI budget for all figures
 together is about 2-3 minutes on two cores); ``uvms_scenario all`` runs the full durations.

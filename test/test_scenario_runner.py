@@ -84,7 +84,7 @@ def test_derived_spring_torque_matches_model_joint_torque():
     res = run_variant(sc, sc.variant('a'))
     np.testing.assert_allclose(res['gamma1'], res['tau_joint1'], atol=1e-12)
     assert np.max(np.abs(res['gamma1'])) > 1e-4
-    # hysteretic: tau_n = Gamma_n + c_j delta_dot_n (MODEL.md §4.3)
+    # hysteretic: tau_n = Gamma_n + c_j delta_dot_n (docs/MODEL.md §4.3)
     sc = loads_scenario(BASE.format(joint='hysteretic', profile='0.05'))
     res = run_variant(sc, sc.variant('a'))
     c_j = res.params.c_j

@@ -1,4 +1,4 @@
-# Fig. 10 (MODEL.md §8): the paper's k_m coupling (mode km) of vehicle pitch and link 1,
+# Fig. 10 (docs/MODEL.md §8): the paper's k_m coupling (mode km) of vehicle pitch and link 1,
 # arm driven by tau_beta = 0.01 sin 0.5t [R]; k_m = 0 is the uncoupled response.
 name: fig10
 figure: "10"

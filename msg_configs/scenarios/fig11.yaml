@@ -1,4 +1,4 @@
-# Fig. 11 (MODEL.md §8): pitch torque tau_q = 1 N m with and without the k_m coupling.
+# Fig. 11 (docs/MODEL.md §8): pitch torque tau_q = 1 N m with and without the k_m coupling.
 name: fig11
 figure: "11"
 title: "Fig. 11: pitch torque tau_q = 1 N m, k_m = 0 vs 0.1 N m/rad"

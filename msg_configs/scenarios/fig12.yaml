@@ -1,4 +1,4 @@
-# Fig. 12 (MODEL.md §8): every vehicle input at once plus the arm drive, k_m = 0 vs 0.1 [R].
+# Fig. 12 (docs/MODEL.md §8): every vehicle input at once plus the arm drive, k_m = 0 vs 0.1 [R].
 name: fig12
 figure: "12"
 title: "Fig. 12: f = (1, 1, 1) N, tau = (1, 1, 1) N m, tau_beta = 0.01 sin 0.5t; k_m = 0 vs 0.1"

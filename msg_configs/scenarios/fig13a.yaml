@@ -1,4 +1,4 @@
-# Fig. 13a (MODEL.md §8): pitch torque with and without hydrodynamics. "Off" [R] removes added
+# Fig. 13a (docs/MODEL.md §8): pitch torque with and without hydrodynamics. "Off" [R] removes added
 # mass, linear damping, drag and VIV but keeps hydrostatics (a literal "in air" is free fall).
 name: fig13a
 figure: 13a

@@ -1,4 +1,4 @@
-# Fig. 13b (MODEL.md §8): heave force with and without hydrodynamics (hydrostatics kept).
+# Fig. 13b (docs/MODEL.md §8): heave force with and without hydrodynamics (hydrostatics kept).
 name: fig13b
 figure: 13b
 title: "Fig. 13b: heave force f_w = 1 N, hydrodynamic forces on vs off"

@@ -1,4 +1,4 @@
-# Fig. 13c (MODEL.md §8): pitch torque and heave force together, hydrodynamics on vs off.
+# Fig. 13c (docs/MODEL.md §8): pitch torque and heave force together, hydrodynamics on vs off.
 name: fig13c
 figure: 13c
 title: "Fig. 13c: tau_q = 1 N m and f_w = 1 N together, hydrodynamic forces on vs off"

@@ -1,4 +1,4 @@
-# Fig. 4a (MODEL.md §8): fixed-base arm, rigid joints vs torsional springs, N = 1.
+# Fig. 4a (docs/MODEL.md §8): fixed-base arm, rigid joints vs torsional springs, N = 1.
 name: fig4a
 figure: 4a
 title: "Fig. 4a: fixed base, rigid vs torsional joints (k_l = 0.02, 0.6 N m/rad), N = 1"

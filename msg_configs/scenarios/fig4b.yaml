@@ -1,4 +1,4 @@
-# Fig. 4b (MODEL.md §8): fixed-base arm, torsional joints k_l = 0.6, gear ratio N in {1, 10, 50}.
+# Fig. 4b (docs/MODEL.md §8): fixed-base arm, torsional joints k_l = 0.6, gear ratio N in {1, 10, 50}.
 #
 # The claim "torque transmitted increases with N" depends on where the viscous damping c_beta
 # of Table I acts. Shipped setting [R]: c_beta = 0.02 N m s/rad is the drive damping seen at

@@ -1,5 +1,5 @@
-# Fig. 5a (MODEL.md §8): fixed-base arm, hysteretic joints without friction, c_j varied.
-# K = k_l = 0.02 N m/rad [R, MODEL.md §4.3: with K = 0.6 the joint mode is never excited and
+# Fig. 5a (docs/MODEL.md §8): fixed-base arm, hysteretic joints without friction, c_j varied.
+# K = k_l = 0.02 N m/rad [R, docs/MODEL.md §4.3: with K = 0.6 the joint mode is never excited and
 # c_j hardly changes anything].
 name: fig5a
 figure: 5a

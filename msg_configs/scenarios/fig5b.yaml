@@ -1,4 +1,4 @@
-# Fig. 5b (MODEL.md §8): fixed-base arm, hysteretic joints (K = 0.02, c_j = 0.2) with and
+# Fig. 5b (docs/MODEL.md §8): fixed-base arm, hysteretic joints (K = 0.02, c_j = 0.2) with and
 # without the motor friction of eqs 21-23, against rigid joints (no friction).
 name: fig5b
 figure: 5b

@@ -1,4 +1,4 @@
-# Fig. 6 (MODEL.md §8): fixed-base arm, the three joint models side by side.
+# Fig. 6 (docs/MODEL.md §8): fixed-base arm, the three joint models side by side.
 name: fig6
 figure: "6"
 title: "Fig. 6: fixed base, rigid vs torsional (k_l = 0.6) vs hysteretic + friction (K = 0.02)"

@@ -1,4 +1,4 @@
-# Fig. 7a (MODEL.md §8): decoupled UVMS (coupling none) in a surge current U; no VIV (axial
+# Fig. 7a (docs/MODEL.md §8): decoupled UVMS (coupling none) in a surge current U; no VIV (axial
 # flow). Arm joints [R]: hysteretic, K = 0.6, c_j = 0.2, friction on (inert in mode none).
 name: fig7a
 figure: 7a

@@ -1,6 +1,6 @@
-# Fig. 7b (MODEL.md §8): decoupled UVMS in a sway current V; vortex-induced lift along k.
+# Fig. 7b (docs/MODEL.md §8): decoupled UVMS in a sway current V; vortex-induced lift along k.
 # St = 2.0 as in Table I (paper reproduction). With St = 2 the VIV displacement amplitude is
-# inertia-limited and nearly independent of V (MODEL.md §5.6): the paper's "vibrations
+# inertia-limited and nearly independent of V (docs/MODEL.md §5.6): the paper's "vibrations
 # increase with V" holds for the VIV velocity (and force), which is what is checked; the
 # displacement amplitudes are reported in the numbers of the viv_oscillation check.
 name: fig7b

@@ -1,4 +1,4 @@
-# Fig. 7c (MODEL.md §8): decoupled UVMS in a heave current W; vortex-induced lift along j.
+# Fig. 7c (docs/MODEL.md §8): decoupled UVMS in a heave current W; vortex-induced lift along j.
 # St = 2.0 (Table I); see fig7b.yaml for the amplitude remark.
 name: fig7c
 figure: 7c

@@ -1,4 +1,4 @@
-# Fig. 8a (MODEL.md §8): decoupled UVMS, surge force f_u = 1 N (hull added-mass Coriolis off).
+# Fig. 8a (docs/MODEL.md §8): decoupled UVMS, surge force f_u = 1 N (hull added-mass Coriolis off).
 # "Nothing else changes" holds to 0.1 % of the surge distance: the frozen arm payload below
 # O_v pitches the vehicle by up to 4.5 mrad while it accelerates, which moves z by ~9 mm, and
 # that heave velocity in turn gives a VIV lift along j of order 1e-5 m.

@@ -1,4 +1,4 @@
-# Fig. 8b (MODEL.md §8): decoupled UVMS, sway force f_v = 1 N; VIV along k.
+# Fig. 8b (docs/MODEL.md §8): decoupled UVMS, sway force f_v = 1 N; VIV along k.
 name: fig8b
 figure: 8b
 title: "Fig. 8b: sway force f_v = 1 N, coupling neglected"

@@ -1,4 +1,4 @@
-# Fig. 8c (MODEL.md §8): decoupled UVMS, heave force f_w = 1 N; VIV along j.
+# Fig. 8c (docs/MODEL.md §8): decoupled UVMS, heave force f_w = 1 N; VIV along j.
 name: fig8c
 figure: 8c
 title: "Fig. 8c: heave force f_w = 1 N, coupling neglected"

@@ -1,4 +1,4 @@
-# Fig. 8d (MODEL.md §8): decoupled UVMS, roll torque tau_p = 1 N m.
+# Fig. 8d (docs/MODEL.md §8): decoupled UVMS, roll torque tau_p = 1 N m.
 #
 # [R] This figure keeps the hull added-mass Coriolis terms C_A (hull_added_mass_coriolis:
 # true). With them dropped, as the paper preset does for every figure, the missing term

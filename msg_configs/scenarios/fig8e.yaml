@@ -1,4 +1,4 @@
-# Fig. 8e (MODEL.md §8): decoupled UVMS, pitch torque tau_q = 1 N m.
+# Fig. 8e (docs/MODEL.md §8): decoupled UVMS, pitch torque tau_q = 1 N m.
 name: fig8e
 figure: 8e
 title: "Fig. 8e: pitch torque tau_q = 1 N m, coupling neglected"

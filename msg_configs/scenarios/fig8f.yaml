@@ -1,4 +1,4 @@
-# Fig. 8f (MODEL.md §8): decoupled UVMS, yaw torque tau_r = 1 N m.
+# Fig. 8f (docs/MODEL.md §8): decoupled UVMS, yaw torque tau_r = 1 N m.
 # The paper says the end effector moves "along i only"; correct forward kinematics cannot
 # give that (for small psi, dy_e = s_u psi is first order). Checked instead: x_e and y_e trace
 # a circle of radius s_u about the vehicle centre while psi grows without bound.

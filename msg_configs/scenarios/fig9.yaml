@@ -1,4 +1,4 @@
-# Fig. 9 (MODEL.md §8): decoupled UVMS, the arm driven by tau_beta = 0.01 sin 0.5t [R].
+# Fig. 9 (docs/MODEL.md §8): decoupled UVMS, the arm driven by tau_beta = 0.01 sin 0.5t [R].
 name: fig9
 figure: "9"
 title: "Fig. 9: arm motion (tau_beta = 0.01 sin 0.5t N m) with coupling neglected"

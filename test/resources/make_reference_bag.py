@@ -51,7 +51,7 @@ def record(out: Path) -> Path:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from std_msgs.msg import Float64MultiArray
-    from uvms_sim_ros.ros.sim_node import UVMSSimNode
+    from uvms_sim_ros.ros.node import UVMSSimNode
 
     if out.exists():
         shutil.rmtree(out)
@@ -79,7 +79,7 @@ def record(out: Path) -> Path:
         sim.start()
         t_start = time.monotonic()
         k = 0
-        while not sim.finished.is_set() and time.monotonic() - t_start < DURATION + 10.0:
+        while not sim.loop.finished.is_set() and time.monotonic() - t_start < DURATION + 10.0:
             t = k / RATE
             values = command_values(t)
             w = WrenchStamped()

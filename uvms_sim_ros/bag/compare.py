@@ -25,8 +25,10 @@ from pathlib import Path
 import sys
 
 import numpy as np
-from uvms_sim_ros.bag import topics as tp
+from uvms_sim_ros.bag.reader import open_bag
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.model.rotations import quat_continuous, quat_xyzw_to_euler, rotation_angle
+from uvms_sim_ros.wire import topics as tp
 
 __all__ = ['DEFAULT_QUANTITIES', 'Difference', 'QUANTITIES', 'Track', 'compare_tracks',
            'load_tracks', 'main', 'plot_overlays']
@@ -95,7 +97,6 @@ def _clean(t: np.ndarray, values: np.ndarray) -> Track:
 
 
 def _bag_tracks(path: Path, namespace: str | None) -> dict[str, Track]:
-    from uvms_sim_ros.bag.reader import open_bag
 
     bag = open_bag(path, namespace=namespace)
     fields = {'ee_position': 'position', 'position': 'position', 'attitude': 'quaternion',
@@ -142,18 +143,9 @@ def load_tracks(path: str | os.PathLike[str], namespace: str | None = None) -> d
     return _bag_tracks(path, namespace)
 
 
-def _quat_continuous(q: np.ndarray) -> np.ndarray:
-    """Flip signs so that consecutive quaternions are in the same hemisphere."""
-    q = np.array(q, dtype=float)
-    if len(q) > 1:
-        flips = np.cumprod(np.where(np.sum(q[1:] * q[:-1], axis=1) < 0.0, -1.0, 1.0))
-        q[1:] *= flips[:, None]
-    return q
-
-
 def interpolate(track: Track, t: np.ndarray, kind: str) -> np.ndarray:
     """Values of ``track`` at times ``t`` (inside its span): linear, or nlerp for quaternions."""
-    values = _quat_continuous(track.values) if kind == 'quaternion' else track.values
+    values = quat_continuous(track.values) if kind == 'quaternion' else track.values
     if track.t.size == 1:
         out = np.repeat(values, t.size, axis=0)
     else:
@@ -169,21 +161,6 @@ def difference_norm(a: np.ndarray, b: np.ndarray, kind: str) -> np.ndarray:
     if kind == 'quaternion':
         return rotation_angle(a, b)
     return np.linalg.norm(a - b, axis=1)
-
-
-def rotation_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Angle (rad, in [0, pi]) of the rotation between unit quaternions a, b (..., 4) xyzw.
-
-    2 atan2(|v|, |w|) of the relative quaternion r = conj(a) b, accurate for small angles
-    (unlike 2 acos(|a . b|)).
-    """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    av, aw = -a[..., :3], a[..., 3:]
-    bv, bw = b[..., :3], b[..., 3:]
-    rw = aw * bw - np.sum(av * bv, axis=-1, keepdims=True)
-    rv = aw * bv + bw * av + np.cross(av, bv)
-    return 2.0 * np.arctan2(np.linalg.norm(rv, axis=-1), np.abs(rw[..., 0]))
 
 
 def common_times(a: Track, b: Track) -> np.ndarray:
@@ -236,8 +213,7 @@ def plot_overlays(a: Mapping[str, Track], b: Mapping[str, Track], quantities: Se
         tb = a[name].values, b[name].values
         components = q.columns
         if q.kind == 'quaternion':       # plotted as ZYX Euler angles (deg), easier to read
-            from uvms_sim_ros.bag.reader import quaternion_to_euler
-            tb = tuple(np.degrees(np.unwrap(quaternion_to_euler(v), axis=0)) for v in tb)
+            tb = tuple(np.degrees(np.unwrap(quat_xyzw_to_euler(v), axis=0)) for v in tb)
             components = tuple(f'{c} (deg)' for c in ('phi', 'theta', 'psi'))
         ncomp = len(components)
         fig, axes = plt.subplots(ncomp + 1, 1, sharex=True, figsize=(8, 1.6 * (ncomp + 1) + 1))

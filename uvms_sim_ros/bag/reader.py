@@ -3,7 +3,7 @@
 """Reading uvms_sim_ros bags into per-topic numpy arrays.
 
 :func:`open_bag` reads a bag directory (or a bare ``.mcap`` / ``.db3`` file) with rosbags,
-decodes every known topic of :mod:`uvms_sim_ros.bag.topics` and returns a :class:`BagData`.
+decodes every known topic of :mod:`uvms_sim_ros.wire.topics` and returns a :class:`BagData`.
 An unfinalized bag (no ``metadata.yaml``: the recorder was killed) is read up to its last
 flush. Every failure -- missing path, truncated or corrupt file, missing topic, type mismatch
 -- is a :class:`uvms_sim_ros.errors.BagError` naming the file and the problem.
@@ -20,26 +20,15 @@ import tempfile
 from typing import Any
 
 import numpy as np
-from uvms_sim_ros.bag import topics as tp
+from rosbags.rosbag2 import Reader
 from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
-from uvms_sim_ros.bag.runinfo import RunInfo
+from uvms_sim_ros.bag.typestore import typestore
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
+from uvms_sim_ros.wire import topics as tp
+from uvms_sim_ros.wire.runinfo import RunInfo
 
-__all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'quaternion_to_euler', 'read_raw']
-
-
-def quaternion_to_euler(q: np.ndarray) -> np.ndarray:
-    """ZYX Euler angles (phi, theta, psi) in rad of unit quaternions ``q`` (..., 4) = x y z w.
-
-    phi = atan2(2(w x + y z), 1 - 2(x^2 + y^2)), theta = asin(2(w y - z x)),
-    psi = atan2(2(w z + x y), 1 - 2(y^2 + z^2)) (Fossen 2011, eq. 2.68-2.70 for R_zyx).
-    """
-    q = np.asarray(q, dtype=float)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    theta = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.stack([phi, theta, psi], axis=-1)
+__all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'read_raw']
 
 
 @dataclass(frozen=True)
@@ -171,7 +160,7 @@ def _stack(name: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
         else:
             out[key] = np.asarray(values, dtype=np.int64 if key == 'step' else np.float64)
     if name in (tp.ODOM.name, tp.EE_POSE.name):
-        out['euler'] = quaternion_to_euler(out['quaternion'])
+        out['euler'] = quat_xyzw_to_euler(out['quaternion'])
     if name == tp.JOINT_STATES.name:
         # joints: alpha, alpha_dot, tau_joint; motors as published by the node: link side of
         # the gear, beta / N, beta_dot / N and effort N tau_beta (README.md, section Bags)
@@ -334,7 +323,6 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
 
     """
     path = Path(path)
-    from rosbags.rosbag2 import Reader
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
         source, storage, recovered = _source(path, recover, tmp)
@@ -354,7 +342,7 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                         raise BagError(f'{path}: topic {topic!r} has type {msgtype}, expected '
                                        f'{tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
                     types[topic] = msgtype
-                store = tp.typestore()
+                store = typestore()
                 counts: Counter[str] = Counter()
                 for conn, t_ns, raw in _messages(reader, recovered):
                     rel = tp.relative_name(conn.topic, ns)
@@ -418,7 +406,6 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
     BagError like :func:`open_bag`, also for a topic whose type is not the expected one.
     """
     path = Path(path)
-    from rosbags.rosbag2 import Reader
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
         source, _, recovered = _source(path, recover, tmp)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Mapping, Sequence
+import dataclasses
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
@@ -31,18 +32,21 @@ import sys
 from typing import Any
 
 import numpy as np
-from uvms_sim_ros.bag import topics as tp
-from uvms_sim_ros.bag.reader import BagData, open_bag
+from uvms_sim_ros.bag.reader import BagData, open_bag, read_raw
+from uvms_sim_ros.bag.writer import BagRecorder
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
+from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
+from uvms_sim_ros.model.drive import advance, HeldInput
+from uvms_sim_ros.model.layout import INPUT_NAMES, U_MOTOR
+from uvms_sim_ros.wire import topics as tp
+from uvms_sim_ros.wire.outputs import OUTPUT_FIELDS, output_fields, OutputEncoder
+import yaml
 
-__all__ = ['DEFAULT_TOL', 'FieldError', 'ResimResult', 'expected_fields', 'main',
-           'resimulate']
+__all__ = ['DEFAULT_TOL', 'FieldError', 'ResimResult', 'main', 'resimulate', 'write_resim_bag']
 
 DEFAULT_TOL = 1e-9
-OUTPUT_TOPICS = (tp.ODOM.name, tp.JOINT_STATES.name, tp.EE_POSE.name)
-FIELDS = {tp.ODOM.name: ('position', 'quaternion', 'twist'),
-          tp.JOINT_STATES.name: ('position', 'velocity', 'effort'),
-          tp.EE_POSE.name: ('position', 'quaternion')}
+OUTPUT_TOPICS = tuple(OUTPUT_FIELDS)
+FIELDS = OUTPUT_FIELDS
 
 
 @dataclass(frozen=True)
@@ -82,24 +86,6 @@ class ResimResult:
         return max((e.max_scaled for e in self.errors), default=0.0)
 
 
-def expected_fields(out: Any, u: np.ndarray, gear_ratio: float) -> dict[str, dict[str, Any]]:
-    """Message field values the node publishes for model outputs ``out`` under input ``u``.
-
-    Mirrors ``uvms_sim_ros.ros.convert.OutputMessages.fill``: joint_states motor entries are on
-    the link side of the gear (beta / N, beta_dot / N, effort N tau_beta).
-    """
-    n = float(gear_ratio)
-    return {
-        tp.ODOM.name: {'position': out.position, 'quaternion': out.quaternion,
-                       'twist': out.twist},
-        tp.JOINT_STATES.name: {
-            'position': np.concatenate((out.alpha, out.beta / n)),
-            'velocity': np.concatenate((out.alpha_dot, out.beta_dot / n)),
-            'effort': np.concatenate((out.tau_joint, np.asarray(u[6:8]) * n))},
-        tp.EE_POSE.name: {'position': out.ee_position, 'quaternion': out.ee_quaternion},
-    }
-
-
 def _scaled(recorded: np.ndarray, sim: np.ndarray, quaternion: bool) -> np.ndarray:
     err = np.abs(recorded - sim)
     if quaternion:
@@ -118,8 +104,6 @@ def _steps_of(stamps: np.ndarray, t0: float, dt: float, path: Path, topic: str) 
 
 
 def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any, list[str]]:
-    from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
-
     info = bag.require_run_info()
     known = {spec.name for spec in PARAM_SCHEMA}
     unknown = sorted(set(info.params) - known)
@@ -169,25 +153,30 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
     rec_steps = {name: _steps_of(bag.get(name).stamp, t0, dt, bag.path, name)
                  for name in present}
     out_steps = set().union(*(set(s.tolist()) for s in rec_steps.values()))
+    held = HeldInput(ai['step'].tolist(), np.asarray(ai['u'], dtype=float).reshape(
+        -1, len(INPUT_NAMES)))
+
+    def fields_at(step: int, x: np.ndarray, u: np.ndarray) -> dict[str, dict[str, Any]]:
+        row = model.output_row(t0 + step * dt, x, u).tolist()
+        return output_fields(row, u[U_MOTOR], params.N)
+
     candidates: dict[int, list[tuple[dict[str, dict[str, Any]], np.ndarray]]] = {}
     x = x0.copy()
-    u = np.zeros(len(tp.INPUT_NAMES_BAG))
+    u = np.zeros(len(INPUT_NAMES))
     k = 0
     for s in sorted(out_steps | set(records)):
-        if s > k:
-            x = model.step_n(x, u, t0 + k * dt, dt, s - k)
-            k = s
+        x = advance(model, x, held, k, s, t0, dt)
+        k = max(k, s)
         cands = []
         if s in out_steps:
-            cands.append((expected_fields(model.outputs(t0 + s * dt, x, u), u, params.N), x))
+            cands.append((fields_at(s, x, u), x))
         if s in records:
             for u_rec, source in records[s]:
                 u = u_rec
                 if 'reset' in source.split(','):
                     x = x0.copy()
             if s in out_steps:
-                cands.append((expected_fields(model.outputs(t0 + s * dt, x, u), u, params.N),
-                              x))
+                cands.append((fields_at(s, x, u), x))
         candidates[s] = cands
     errors: list[FieldError] = []
     matched: dict[str, dict[str, np.ndarray]] = {}
@@ -224,19 +213,17 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
                     storage: str = 'mcap') -> Path:
     """Write a bag with the re-simulated outputs at the recorded stamps.
 
-    Besides the outputs it copies ``/clock``, the commands, ``applied_input`` and
-    ``run_info`` (source ``resim``), so the result is a complete bag for every tool.
+    Besides the outputs it copies ``/clock``, the commands (their recorded bytes, unchanged),
+    ``applied_input`` and ``run_info`` (source ``resim``), so the result is a complete bag
+    for every tool.
     """
-    from uvms_sim_ros.bag.writer import BagRecorder
-    from uvms_sim_ros.ros.convert import OutputMessages
-
     info = bag.require_run_info()
     world, base = _frames(info.extra)
-    msgs = OutputMessages(world, base, float(info.params.get('N', 1.0)))
-    store = tp.typestore()
+    encoder = OutputEncoder(world, base, float(info.params.get('N', 1.0)))
+    commands, _ = read_raw(bag.path, tuple(t.name for t in tp.COMMAND_TOPICS),
+                           namespace=bag.namespace)
     rec = BagRecorder(out, storage, namespace=bag.namespace, threaded=False)
     try:
-        import dataclasses
         rec.write_run_info(dataclasses.replace(info, source='resim'))
         if bag.has(tp.CLOCK.name):
             for t_ns in bag.clock.t_ns.tolist():
@@ -245,19 +232,14 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
         for i, t_ns in enumerate(ai.t_ns.tolist()):
             rec.write_applied_input(t_ns, int(ai['step'][i]), float(ai['dt'][i]), ai['u'][i],
                                     ai['source'][i])
-        for name in (tp.CMD_WRENCH.name, tp.CMD_MOTOR_TORQUE.name, tp.CMD_CURRENT.name):
-            if bag.has(name):
-                _copy_commands(rec, bag, name, store)
-        targets = {tp.ODOM.name: msgs.odom, tp.JOINT_STATES.name: msgs.joint_states,
-                   tp.EE_POSE.name: msgs.ee_pose}
+        for cmd in commands:
+            rec.write(cmd.topic, cmd.data, cmd.t_ns, msgtype=cmd.msgtype)
         for name, fields in result.matched.items():
             series = bag.get(name)
-            msg = targets[name]
             for i, t_ns in enumerate(series.t_ns.tolist()):
-                sec, nsec = divmod(int(round(series.stamp[i] * 1e9)), 1_000_000_000)
-                msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
-                _fill(name, msg, {f: v[i] for f, v in fields.items()})
-                rec.write(name, msg, t_ns)
+                stamp_ns = int(round(series.stamp[i] * 1e9))
+                rec.write(name, encoder.encode(name, {f: v[i].tolist() for f, v in
+                                                      fields.items()}, stamp_ns), t_ns)
     finally:
         rec.close()
     return Path(out)
@@ -272,51 +254,7 @@ def _frames(extra: Mapping[str, Any]) -> tuple[str, str]:
     return str(extra.get('world_frame', 'world')), str(extra.get('base_frame_id', 'base_link'))
 
 
-def _fill(name: str, msg: Any, values: Mapping[str, np.ndarray]) -> None:
-    if name == tp.JOINT_STATES.name:
-        msg.position = values['position'].tolist()
-        msg.velocity = values['velocity'].tolist()
-        msg.effort = values['effort'].tolist()
-        return
-    pose = msg.pose.pose if name == tp.ODOM.name else msg.pose
-    pose.position.x, pose.position.y, pose.position.z = values['position'].tolist()
-    o = pose.orientation
-    o.x, o.y, o.z, o.w = values['quaternion'].tolist()
-    if name == tp.ODOM.name:
-        tw = msg.twist.twist
-        (tw.linear.x, tw.linear.y, tw.linear.z,
-         tw.angular.x, tw.angular.y, tw.angular.z) = values['twist'].tolist()
-
-
-def _copy_commands(rec: Any, bag: BagData, name: str, store: Any) -> None:
-    series = bag.get(name)
-    types = store.types
-    time_cls = types['builtin_interfaces/msg/Time']
-    for i, t_ns in enumerate(series.t_ns.tolist()):
-        if name == tp.CMD_MOTOR_TORQUE.name:
-            layout = types['std_msgs/msg/MultiArrayLayout'](dim=[], data_offset=0)
-            msg = types['std_msgs/msg/Float64MultiArray'](
-                layout=layout, data=np.asarray(series['data'][i], dtype=np.float64))
-        else:
-            sec, nsec = divmod(int(round(series.stamp[i] * 1e9)), 1_000_000_000)
-            header = types['std_msgs/msg/Header'](stamp=time_cls(sec=sec, nanosec=nsec),
-                                                  frame_id='')
-            vec = types['geometry_msgs/msg/Vector3']
-            if name == tp.CMD_WRENCH.name:
-                w = series['wrench'][i].tolist()
-                msg = types['geometry_msgs/msg/WrenchStamped'](
-                    header=header, wrench=types['geometry_msgs/msg/Wrench'](
-                        force=vec(x=w[0], y=w[1], z=w[2]), torque=vec(x=w[3], y=w[4], z=w[5])))
-            else:
-                v = series['vector'][i].tolist()
-                msg = types['geometry_msgs/msg/Vector3Stamped'](
-                    header=header, vector=vec(x=v[0], y=v[1], z=v[2]))
-        rec.write(name, msg, t_ns)
-
-
 def _parse_set(items: Sequence[str] | None) -> dict[str, Any]:
-    import yaml
-
     out: dict[str, Any] = {}
     for item in items or ():
         name, sep, value = item.partition('=')

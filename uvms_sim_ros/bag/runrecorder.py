@@ -4,11 +4,11 @@
 
 :class:`RunRecorder` wraps :class:`~uvms_sim_ros.bag.writer.BagRecorder` with the model's
 vocabulary: ``inputs(step, u, source)`` whenever the input changes and
-``outputs(step, out, u)`` for every output sample. The messages are filled by the node's own
-converter (:class:`uvms_sim_ros.ros.convert.OutputMessages`), so a node bag and an offline
+``outputs(step, out, u)`` for every output sample. The messages are serialized by the node's
+own encoder (:class:`uvms_sim_ros.wire.outputs.OutputEncoder`), so a node bag and an offline
 bag differ only in their content, and ``uvms_bag_compare`` / ``uvms_bag_resim`` work on both.
 
-Exact re-simulation contract (README, section Bags): the input recorded at step k holds for steps
+Exact re-simulation contract (docs/BAGS.md): the input recorded at step k holds for steps
 k, k+1, ... until the next record; the outputs at step k are ``model.outputs(t_k, x_k, u)``
 with ``u`` the input held from step k on, or the one held during the step before k.
 """
@@ -20,8 +20,10 @@ import os
 from typing import Any
 
 import numpy as np
-from uvms_sim_ros.bag.runinfo import RunInfo
 from uvms_sim_ros.bag.writer import BagRecorder, to_ns
+from uvms_sim_ros.model.layout import U_MOTOR
+from uvms_sim_ros.wire.outputs import OutputEncoder
+from uvms_sim_ros.wire.runinfo import RunInfo
 
 __all__ = ['RunRecorder']
 
@@ -51,8 +53,6 @@ class RunRecorder:
                  source: str = 'scenario', extra: Mapping[str, Any] | None = None,
                  world_frame: str = 'world', base_frame_id: str = 'base_link') -> None:
         """Create the bag and write run_info."""
-        from uvms_sim_ros.ros.convert import OutputMessages
-
         self.dt = float(dt)
         self.t0 = float(t0)
         info = RunInfo(params=params.to_dict(), initial_state=tuple(np.asarray(
@@ -61,7 +61,7 @@ class RunRecorder:
             extra=dict(extra or {}, world_frame=world_frame, base_frame_id=base_frame_id))
         self.recorder = BagRecorder(path, storage, namespace=namespace, threaded=False)
         self.recorder.write_run_info(info)
-        self._msgs = OutputMessages(world_frame, base_frame_id, float(params.N))
+        self._msgs = OutputEncoder(world_frame, base_frame_id, float(params.N))
         self._last_u: np.ndarray | None = None
 
     def t_ns(self, step: int) -> int:
@@ -88,7 +88,7 @@ class RunRecorder:
         """
         t_ns = self.t_ns(step)
         clock, js, odom, ee = self._msgs.serialize(out.as_row().tolist(),
-                                                   np.asarray(u, dtype=float)[6:8], t_ns)
+                                                   np.asarray(u, dtype=float)[U_MOTOR], t_ns)
         rec = self.recorder
         rec.write('/clock', clock, t_ns)
         rec.write('joint_states', js, t_ns)

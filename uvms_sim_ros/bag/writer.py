@@ -2,14 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """Recording rosbag2 bags (metadata version 9, MCAP or sqlite3) with rosbags.
 
-:class:`BagRecorder` takes rclpy messages, rosbags messages or CDR bytes with SIMULATION time
+:class:`BagRecorder` takes CDR bytes or rosbags messages with SIMULATION time
 stamps (int nanoseconds) and writes them from a background thread fed by a bounded,
 lock-free queue, so that a real-time loop only pays for serialization and an append.
 
 Durability: every ``flush_interval`` seconds (wall clock, default 0.5 s) the writer thread
 closes the pending MCAP chunk and flushes the file (sqlite3: commits the open transaction), so a
-hard-killed process leaves a file readable up to the last flush (see
-:func:`uvms_sim_ros.bag.recovery.recover_bag`). ``close()`` finalizes the bag (MCAP summary,
+hard-killed process leaves a file readable up to the last flush (:func:`uvms_sim_ros.bag.reader.
+open_bag` repairs a copy to read it). ``close()`` finalizes the bag (MCAP summary,
 ``metadata.yaml``); it is idempotent and safe to call from signal handlers and ``atexit``.
 """
 
@@ -27,10 +27,11 @@ import threading
 import time
 from typing import Any
 
-from uvms_sim_ros.bag import topics as tp
-from uvms_sim_ros.bag.runinfo import CUSTOM_DATA_KEY, RunInfo
+from uvms_sim_ros.bag.typestore import typestore
 from uvms_sim_ros.errors import BagError
-from uvms_sim_ros.ros.cdr import clock_cdr
+from uvms_sim_ros.wire import topics as tp
+from uvms_sim_ros.wire.cdr import clock_cdr
+from uvms_sim_ros.wire.runinfo import CUSTOM_DATA_KEY, RunInfo
 
 __all__ = ['BagRecorder', 'close_on_signals', 'STORAGES', 'to_ns']
 
@@ -47,17 +48,6 @@ def _split_ns(t_ns: int) -> tuple[int, int]:
     """(sec, nanosec) of a ``builtin_interfaces/Time`` for ``t_ns`` (floor division)."""
     sec, nsec = divmod(int(t_ns), 1_000_000_000)
     return sec, nsec
-
-
-def _rclpy_msgtype(msg: Any) -> str | None:
-    """ROS type name ``pkg/msg/Name`` of an rclpy message instance, else ``None``."""
-    cls = type(msg)
-    if not hasattr(cls, '_TYPE_SUPPORT'):
-        return None
-    parts = cls.__module__.split('.')
-    if len(parts) < 2:
-        return None
-    return f'{parts[0]}/{parts[1]}/{cls.__name__}'
 
 
 class BagRecorder:
@@ -153,11 +143,12 @@ class BagRecorder:
 
         Args:
             topic: topic name, relative (resolved under the namespace) or absolute.
-            msg: an rclpy message (serialized here with ``rclpy.serialization``), a rosbags
-                message (serialized with the uvms typestore), or CDR ``bytes``.
+            msg: CDR ``bytes`` (e.g. from ``rclpy.serialization.serialize_message`` or
+                :class:`uvms_sim_ros.wire.outputs.OutputEncoder`) or a rosbags message
+                (serialized with the uvms typestore).
             t_ns: bag timestamp, simulation time in integer nanoseconds.
             msgtype: ROS type name; needed only for bytes on a topic that is not one of
-                :data:`uvms_sim_ros.bag.topics.TOPICS`.
+                :data:`uvms_sim_ros.wire.topics.TOPICS`.
 
         Returns:
             True when queued (or written), False when dropped or after close.
@@ -186,16 +177,12 @@ class BagRecorder:
                                'msgtype= with CDR bytes', path=self.path)
         else:
             kind = getattr(msg, '__msgtype__', None)
-            if kind is not None:
-                data = bytes(tp.typestore().serialize_cdr(msg, kind))
-            else:
-                kind = _rclpy_msgtype(msg)
-                if kind is None:
-                    raise BagError(f'{self.path}: cannot record a {type(msg).__name__} on '
-                                   f'{name!r}: expected an rclpy or rosbags message or CDR '
-                                   'bytes', path=self.path)
-                from rclpy.serialization import serialize_message
-                data = serialize_message(msg)
+            if kind is None:
+                raise BagError(f'{self.path}: cannot record a {type(msg).__name__} on '
+                               f'{name!r}: expected a rosbags message or CDR bytes (serialize '
+                               'an rclpy message with rclpy.serialization.serialize_message)',
+                               path=self.path)
+            data = bytes(typestore().serialize_cdr(msg, kind))
         known = self._types.get(name)
         if known is None:
             if expected is not None and kind != expected:
@@ -225,14 +212,14 @@ class BagRecorder:
         """
         import numpy as np
 
-        store = tp.typestore()
+        store = typestore()
         cls = store.types[tp.APPLIED_INPUT_TYPE]
         time_cls = store.types['builtin_interfaces/msg/Time']
         sec, nsec = _split_ns(t_ns)
         values = np.array(u, dtype=np.float64).reshape(-1)
-        if values.size != len(tp.INPUT_NAMES_BAG):
+        if values.size != len(tp.INPUT_NAMES):
             raise ValueError(f'applied input u has {values.size} values, expected '
-                             f'{len(tp.INPUT_NAMES_BAG)} ({" ".join(tp.INPUT_NAMES_BAG)})')
+                             f'{len(tp.INPUT_NAMES)} ({" ".join(tp.INPUT_NAMES)})')
         if int(step) < 0:
             raise ValueError(f'applied input step = {step!r}: expected an integer >= 0')
         msg = cls(stamp=time_cls(sec=sec, nanosec=nsec), step=int(step), dt=float(dt),
@@ -248,7 +235,7 @@ class BagRecorder:
             info = dataclasses.replace(info, namespace=self.namespace)
         text = info.to_yaml()
         self._custom[CUSTOM_DATA_KEY] = text
-        msg = tp.typestore().types['std_msgs/msg/String'](data=text)
+        msg = typestore().types['std_msgs/msg/String'](data=text)
         return self.write(tp.RUN_INFO.name, msg, to_ns(info.t0) if t_ns is None else t_ns)
 
     def set_custom_data(self, key: str, value: str) -> None:
@@ -341,7 +328,7 @@ class BagRecorder:
         name, kind, t_ns, data = item
         conn = self._conns.get(name)
         if conn is None:
-            conn = self._writer.add_connection(name, kind, typestore=tp.typestore())
+            conn = self._writer.add_connection(name, kind, typestore=typestore())
             self._conns[name] = conn
         self._writer.write(conn, t_ns, data)
         self.messages_written += 1

@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Speed benchmark of the model (``uvms_benchmark``; a script, not a test; issue 2 "Speed").
+"""Speed benchmark of the model (``uvms_benchmark``; a script, not a test).
 
 For each joint model (rigid, torsional, hysteretic) on the default preset (full coupling,
 friction, all hydrodynamics) with a constant current :data:`CURRENT` and the nonzero inputs
@@ -49,6 +49,11 @@ import time
 from typing import Any
 
 import numpy as np
+import uvms_sim_ros
+from uvms_sim_ros.bench.mujoco_standin import apply_inputs, make_standin, mujoco_version
+from uvms_sim_ros.model import kernels, load_params, UVMSModel
+from uvms_sim_ros.paths import config_dir
+from uvms_sim_ros.sim.config import load_node_defaults
 
 __all__ = ['CURRENT', 'INPUTS', 'JOINTS', 'main', 'run_speed', 'run_startup']
 
@@ -57,10 +62,10 @@ JOINTS = ('rigid', 'torsional', 'hysteretic')
 CURRENT = (0.05, 0.03, 0.0)
 #: held inputs: body wrench (N, N m), motor torques (N m), current (m/s)
 INPUTS = np.array([5.0, 2.0, -1.0, 0.1, -0.2, 0.3, 0.005, -0.003, *CURRENT])
-REQUIRED_US = 10.0      # issue 2: at most 10 us per RK4 step
-TARGET_RATIO = 0.25     # issue 2: at most a quarter of MuJoCo's RK4 mj_step
-COLD_LIMIT_S = 15.0     # issue 2: cold first call at most 15 s
-WARM_LIMIT_S = 1.0      # issue 2: warm start under 1 s
+REQUIRED_US = 10.0      # requirement: at most 10 us per RK4 step
+TARGET_RATIO = 0.25     # target: at most a quarter of MuJoCo's RK4 mj_step
+COLD_LIMIT_S = 15.0     # limit: cold first call at most 15 s
+WARM_LIMIT_S = 1.0      # limit: warm start under 1 s
 NO_MUJOCO = 'mujoco not installed: pip install .[bench]'
 
 
@@ -127,8 +132,6 @@ Cases = dict[str, tuple[Callable[[], Any], int]]
 def _model_cases(joint: str, sizes: Sizes, period: float,
                  noop: Callable[..., int] | None) -> tuple[Cases, float]:
     """Build the timed closures (callable, count) of one joint model; return (cases, dt)."""
-    from uvms_sim_ros.model import kernels, load_params, UVMSModel
-
     params = load_params(overrides={'joint': joint, 'current': list(CURRENT)})
     model = UVMSModel(params)
     dt = params.dt
@@ -196,8 +199,6 @@ def _model_cases(joint: str, sizes: Sizes, period: float,
 def _mujoco_cases(sizes: Sizes, period: float) -> Cases:
     """Build the timed closures of the MuJoCo stand-in (each starts from the keyframe)."""
     import mujoco
-    from uvms_sim_ros.bench.mujoco_standin import apply_inputs, make_standin
-    from uvms_sim_ros.model import load_params
 
     params = load_params(overrides={'joint': 'rigid', 'current': list(CURRENT)})
     m, d = make_standin(params, INPUTS)
@@ -337,8 +338,6 @@ def _count_cache_files(root: Path) -> int:
 
 
 def _readonly_check(tmp: Path) -> dict[str, Any]:
-    import uvms_sim_ros
-    from uvms_sim_ros.paths import config_dir
 
     prefix, note = _drop_root_prefix()
     if prefix is None:
@@ -395,7 +394,6 @@ def run_startup(readonly: bool, log: Callable[[str], None]) -> dict[str, Any]:
 def machine_line() -> str:
     """Return a line with the CPU model, core count, load and library versions."""
     import numba
-    from uvms_sim_ros.bench.mujoco_standin import mujoco_version
     cpu = platform.processor() or '?'
     try:
         with open('/proc/cpuinfo', encoding='utf-8') as f:
@@ -411,7 +409,6 @@ def machine_line() -> str:
         usable = os.cpu_count() or 0
     load = ' '.join(f'{v:.2f}' for v in os.getloadavg())
     mj = mujoco_version() or 'not installed'
-    from uvms_sim_ros.model import kernels
     digest = hashlib.sha1(Path(kernels.__file__).read_bytes()).hexdigest()[:12]
     return (f'machine: {cpu}, {os.cpu_count()} logical cores ({usable} usable), load average '
             f'{load}; Python {platform.python_version()}, numpy {np.__version__}, numba '
@@ -571,7 +568,6 @@ def main(argv: list[str] | None = None) -> int:
         sizes = Sizes(args.repeats, sizes.rhs_calls, sizes.step_calls, sizes.periods,
                       sizes.inloop_steps)
     if args.control_period is None:
-        from uvms_sim_ros.ros.node_params import load_node_defaults
         args.control_period = 1.0 / load_node_defaults().publish_rate
     if not args.control_period > 0.0:
         ap.error('--control-period must be positive')

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """MuJoCo stand-in of the rigid UVMS, built from the same parameters (speed anchor only).
 
-The issue's speed target is relative to MuJoCo's RK4 ``mj_step`` of the rigid equivalent of
+The speed target is relative to MuJoCo's RK4 ``mj_step`` of the rigid equivalent of
 the UVMS.  :func:`standin_mjcf` writes that equivalent as MJCF from a :class:`UVMSParams`:
 
 * hull: a free body (``freejoint``) with a cylinder geom along the body x axis (length
@@ -37,8 +37,9 @@ import math
 from typing import Any
 
 import numpy as np
-from uvms_sim_ros.model.model import end_effector_body, euler_to_quat
+from uvms_sim_ros.model.model import end_effector_body
 from uvms_sim_ros.model.params import UVMSParams
+from uvms_sim_ros.model.rotations import euler_to_quat
 
 __all__ = ['apply_inputs', 'make_standin', 'mujoco_version', 'standin_mjcf']
 

@@ -31,7 +31,7 @@ import tempfile
 import time
 from typing import Any
 
-from uvms_sim_ros.ros.pacing import (
+from uvms_sim_ros.sim.pacing import (
     histogram_percentile,
     LATE_THRESHOLD,
     LatenessStats,
@@ -46,7 +46,7 @@ CLK_TCK = os.sysconf('SC_CLK_TCK')
 def _sim_command() -> list[str]:
     local = Path(sys.executable).parent / 'uvms_sim'
     found = str(local) if local.exists() else shutil.which('uvms_sim')
-    return [found] if found else [sys.executable, '-m', 'uvms_sim_ros.ros.sim_node']
+    return [found] if found else [sys.executable, '-m', 'uvms_sim_ros.ros.node']
 
 
 def _cpu_seconds(pid: int) -> float:

@@ -1,8 +1,8 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The UVMS model (MODEL.md): parameters, state layout, compiled dynamics, steppers.
+"""The UVMS model (docs/MODEL.md): parameters, state layout, compiled dynamics, steppers.
 
-Pure numerics: no rclpy, no rosbags (test/test_model_purity.py guards it).
+Pure numerics: no rclpy, no rosbags (test/test_layers.py guards it).
 """
 
 from uvms_sim_ros.model.layout import INPUT_NAMES, NX, OUTPUT_COLUMNS, STATE_NAMES

@@ -2,11 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Model parameters: one schema, one frozen dataclass, defaults from ``msg_configs/``.
 
-The schema :data:`PARAM_SCHEMA` declares every parameter and switch of MODEL.md once: its kind,
+The schema :data:`PARAM_SCHEMA` declares every parameter and switch of docs/MODEL.md once, as
+:class:`~uvms_sim_ros.config.spec.ParamSpec` (the mechanism the node parameters use too): its kind,
 unit, description, allowed range or choices and whether it may change while the node runs. The
 values live in the ``model`` section of ``msg_configs/uvms_sim.params.yaml`` (a ROS 2 parameter
 file, so the node's ``--params-file`` and the offline tools read the same numbers); presets in
-``msg_configs/presets/*.yaml`` override some of them.  Tags in descriptions follow MODEL.md:
+``msg_configs/presets/*.yaml`` override some of them.  Tags in descriptions follow docs/MODEL.md:
 [P] paper, [S] standard source, [R] this project's choice.
 """
 
@@ -19,72 +20,13 @@ import math
 from pathlib import Path
 from typing import Any
 
+from uvms_sim_ros.config.spec import check_mapping, parameter_group, ParamSpec
+from uvms_sim_ros.config.yaml_io import load_yaml
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model.yaml_io import load_yaml, where
+from uvms_sim_ros.paths import config_file
 
-
-@dataclass(frozen=True)
-class ParamSpec:
-    """Declaration of one model parameter.
-
-    kind: 'float' | 'int' | 'bool' | 'str' | 'float_array'. ``low``/``high`` bound every
-    element (inclusive unless ``low_open``); ``length`` is the array length; ``live`` means it
-    may be changed while a simulation runs (the node exposes it as a writable parameter).
-    """
-
-    name: str
-    kind: str
-    unit: str
-    description: str
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    choices: tuple[str, ...] = ()
-    length: int = 0
-    live: bool = False
-
-    def range_text(self) -> str:
-        """Human-readable allowed values, for error messages and docs."""
-        if self.kind == 'bool':
-            return 'true or false'
-        if self.choices:
-            return 'one of ' + ', '.join(repr(c) for c in self.choices)
-        span = interval_text(self.low, self.high, self.low_open)
-        if self.kind == 'float_array':
-            return f'{self.length} numbers, each in {span}'
-        return span
-
-
-def interval_text(low: float | None, high: float | None, low_open: bool = False) -> str:
-    """Return '[low, high]' ('(low, high]' if low_open; -inf/inf when unbounded)."""
-    lo = '(' if low_open else '['
-    a = '-inf' if low is None else f'{low:g}'
-    b = 'inf' if high is None else f'{high:g}'
-    return f'{lo}{a}, {b}]'
-
-
-def check_number(value: Any, low: float | None, high: float | None, low_open: bool,
-                 bad: str) -> float:
-    """Return ``value`` as a finite float within [low, high], else raise ConfigError(bad).
-
-    Accepted: Python and numpy ints and floats, not bools (the model and the node share this
-    check, so a parameter file, a scenario and ``ros2 param set`` agree on what is valid).
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np
-            if not isinstance(value, np.floating | np.integer):
-                raise ConfigError(bad)
-        except ImportError:  # pragma: no cover
-            raise ConfigError(bad) from None
-    v = float(value)
-    if not math.isfinite(v):
-        raise ConfigError(bad)
-    if low is not None and (v < low or (low_open and v == low)):
-        raise ConfigError(bad)
-    if high is not None and v > high:
-        raise ConfigError(bad)
-    return v
+__all__ = ['PARAM_SCHEMA', 'SCHEMA_BY_NAME', 'ParamSpec', 'ParamValue', 'UVMSParams',
+           'load_params', 'preset_path']
 
 
 def _f(name: str, unit: str, desc: str, low: float | None = None, high: float | None = None,
@@ -106,37 +48,37 @@ def _b(name: str, desc: str) -> ParamSpec:
 
 
 PARAM_SCHEMA: tuple[ParamSpec, ...] = (
-    # --- switches (MODEL.md §0) ---
+    # --- switches (docs/MODEL.md §0) ---
     _s('coupling', ('fixed_base', 'none', 'km', 'full'),
-       'vehicle-arm coupling mode (MODEL.md §6): fixed_base arm, decoupled none, paper km '
+       'vehicle-arm coupling mode (docs/MODEL.md §6): fixed_base arm, decoupled none, paper km '
        'spring, or full two-way coupling [R]'),
     _s('joint', ('rigid', 'torsional', 'hysteretic'),
-       'joint model (MODEL.md §4): rigid (reduced DOF), torsional spring, or Bouc-Wen '
+       'joint model (docs/MODEL.md §4): rigid (reduced DOF), torsional spring, or Bouc-Wen '
        'hysteretic spring with viscous damping'),
     _s('rotor', ('spong', 'full'),
        "rotor kinetic energy: 'spong' (paper eq 14, no cross terms) or 'full' gyroscopic "
-       'rotors (MODEL.md §3.1)'),
+       'rotors (docs/MODEL.md §3.1)'),
     _s('gear', ('consistent', 'paper'),
        "joint torque on the motor rows: 'consistent' -tau/N (energy-consistent) or 'paper' "
        '-tau (eq 16 literal; wrong for N != 1)'),
     _b('hull_added_mass_coriolis',
-       'keep the hull added-mass Coriolis/Munk terms C_A (MODEL.md §5.2); false for paper '
+       'keep the hull added-mass Coriolis/Munk terms C_A (docs/MODEL.md §5.2); false for paper '
        'reproduction'),
     _s('vehicle_buoyancy', ('trim', 'geometric'),
-       "hull buoyancy: 'trim' B = W, or 'geometric' B = rho g pi r^2 L (MODEL.md §5.1)"),
+       "hull buoyancy: 'trim' B = W, or 'geometric' B = rho g pi r^2 L (docs/MODEL.md §5.1)"),
     _s('link_buoyancy', ('neutral', 'geometric'),
        "link buoyancy: 'neutral' B = W at the centroid, or 'geometric' displaced volume "
-       '(MODEL.md §5.1)'),
+       '(docs/MODEL.md §5.1)'),
     _b('hydrodynamics',
        'master switch: false removes added mass, linear damping, drag and VIV of hull and links '
-       '(hydrostatics stay; MODEL.md §8 Fig 13)'),
-    _b('quadratic_drag', 'strip-theory quadratic drag on hull and links (MODEL.md §5.4)'),
-    _b('viv_hull', 'vortex-induced lift on the hull (MODEL.md §5.6)'),
+       '(hydrostatics stay; docs/MODEL.md §8 Fig 13)'),
+    _b('quadratic_drag', 'strip-theory quadratic drag on hull and links (docs/MODEL.md §5.4)'),
+    _b('viv_hull', 'vortex-induced lift on the hull (docs/MODEL.md §5.6)'),
     _b('viv_links', 'vortex-induced lift on the links, same formula with the link diameter'),
     _s('viv_formula', ('standard', 'paper'),
        "'standard' 1/2 rho C_l D L U cos(phase) with integrated phase, or the paper-literal "
        'eq 28 (pi/4 coefficient, per unit length, cos(omega t + phase0))'),
-    _b('friction', 'Stribeck motor friction, eqs 21-23 (MODEL.md §4.4)'),
+    _b('friction', 'Stribeck motor friction, eqs 21-23 (docs/MODEL.md §4.4)'),
     _s('bw_variant', ('standard', 'paper_abs'),
        "Bouc-Wen torque: 'standard' uses z, 'paper_abs' the printed |z| of eq 19 (not "
        'passive; regression guard only)'),
@@ -202,42 +144,19 @@ PARAM_SCHEMA: tuple[ParamSpec, ...] = (
     _f('lambda_f', 's/rad', 'friction sigmoid slope lambda (eq 22) [P]', 0.0, 1.0e6,
        low_open=True),
     _f('k_m', 'N m/rad', "vehicle-arm coupling stiffness of the 'km' mode [P]", 0.0, 1.0e4),
-    # --- initial state (MODEL.md §7) ---
+    # --- initial state (docs/MODEL.md §7) ---
     _a('position0', 3, 'm', 'initial vehicle position in the world (ENU)', -1.0e4, 1.0e4),
     _a('euler0', 3, 'rad', 'initial roll, pitch, yaw (ZYX)', -math.pi, math.pi),
     _a('alpha0', 2, 'rad', 'initial link angles (alpha1 from i_v, alpha2 relative); motors start '
        'at beta = N alpha (no deflection)', -2.0 * math.pi, 2.0 * math.pi),
     # --- integration ---
     _f('dt', 's', 'fixed RK4 physics step (stability limit about 1.3 ms at c_j = 0.2; '
-       'MODEL.md §9)', 0.0, 0.01, low_open=True),
+       'docs/MODEL.md §9)', 0.0, 0.01, low_open=True),
 )
 
 SCHEMA_BY_NAME: dict[str, ParamSpec] = {s.name: s for s in PARAM_SCHEMA}
 
 ParamValue = float | bool | str | tuple[float, ...]
-
-
-def _coerce(spec: ParamSpec, value: Any, origin: str) -> ParamValue:
-    """Check one value against its spec; return it in canonical Python form."""
-    at = f'{origin}: ' if origin else ''
-    unit = f' {spec.unit}' if spec.unit else ''
-    bad = (f"{at}parameter '{spec.name}' = {value!r}{unit}: expected {spec.range_text()}"
-           f' ({spec.description})')
-    if spec.kind == 'bool':
-        if not isinstance(value, bool):
-            raise ConfigError(bad)
-        return value
-    if spec.kind == 'str':
-        if not isinstance(value, str) or value not in spec.choices:
-            raise ConfigError(bad)
-        return value
-    if spec.kind == 'float':
-        return check_number(value, spec.low, spec.high, spec.low_open, bad)
-    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, '__len__'):
-        raise ConfigError(bad)
-    if len(value) != spec.length:
-        raise ConfigError(f'{bad}; got {len(value)} numbers')
-    return tuple(check_number(v, spec.low, spec.high, spec.low_open, bad) for v in value)
 
 
 @dataclass(frozen=True)
@@ -313,18 +232,16 @@ class UVMSParams:
     def __post_init__(self) -> None:
         """Validate every field against the schema, then the cross-field rules."""
         for spec in PARAM_SCHEMA:
-            object.__setattr__(self, spec.name, _coerce(spec, getattr(self, spec.name), ''))
+            object.__setattr__(self, spec.name, spec.check(getattr(self, spec.name)))
         if self.bw_a < abs(self.bw_b):
             raise ConfigError(
                 f"parameter 'bw_a' = {self.bw_a:g} 1/rad must be >= |bw_b| = {abs(self.bw_b):g}"
-                ' for a passive Bouc-Wen element (MODEL.md §4.3)')
+                ' for a passive Bouc-Wen element (docs/MODEL.md §4.3)')
         for n in range(2):
             if self.l_c[n] > self.l_link[n]:
                 raise ConfigError(
                     f"parameter 'l_c'[{n}] = {self.l_c[n]:g} m lies beyond the link end "
                     f"'l_link'[{n}] = {self.l_link[n]:g} m")
-        if self.coupling == 'fixed_base' and any(self.current):
-            pass  # allowed: the fixed arm sits in the current
 
     def replace(self, **changes: Any) -> UVMSParams:
         """Return a validated copy with ``changes`` applied (unknown names rejected)."""
@@ -342,38 +259,8 @@ class UVMSParams:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in self.to_dict().items()}
 
 
-def _default_params_file() -> Path:
-    from uvms_sim_ros.paths import config_file
-    return config_file('uvms_sim.params.yaml')
-
-
-def _model_section(data: Any, path: Path) -> Mapping[str, Any]:
-    """Return the ``model`` mapping of a ROS 2 parameter file (``/**: ros__parameters:``)."""
-    if not isinstance(data, Mapping):
-        raise ConfigError(f'{path}: expected a ROS 2 parameter file mapping at the top level')
-    for node_name, body in data.items():
-        if isinstance(body, Mapping) and 'ros__parameters' in body:
-            rp = body['ros__parameters']
-            if isinstance(rp, Mapping) and isinstance(rp.get('model'), Mapping):
-                return rp['model']  # type: ignore[no-any-return]
-            raise ConfigError(f"{path}: node '{node_name}' has no 'model' parameter group")
-    raise ConfigError(f"{path}: no '<node>: ros__parameters:' section found")
-
-
-def _merge(base: dict[str, Any], upd: Mapping[str, Any], origin: str) -> None:
-    for key, value in upd.items():
-        if key not in SCHEMA_BY_NAME:
-            loc = where(upd, key) or origin
-            close = [k for k in SCHEMA_BY_NAME if k.lower() == str(key).lower()]
-            hint = f" (did you mean '{close[0]}'?)" if close else ''
-            raise ConfigError(f"{loc}: unknown model parameter '{key}'{hint}")
-        spec = SCHEMA_BY_NAME[key]
-        base[key] = _coerce(spec, value, where(upd, key) or origin)
-
-
 def preset_path(preset: str) -> Path:
     """Path of ``msg_configs/presets/<preset>.yaml``."""
-    from uvms_sim_ros.paths import config_file
     return config_file('presets', f'{preset}.yaml')
 
 
@@ -382,28 +269,22 @@ def load_params(path: str | Path | None = None, preset: str | None = None,
     """Load the model parameters.
 
     path: a ROS 2 parameter file with a ``model`` group (default:
-    ``msg_configs/uvms_sim.params.yaml``) or a plain mapping of parameter names.
+    ``msg_configs/uvms_sim.params.yaml``, which must hold every parameter) or a plain mapping
+    of parameter names; parameters it leaves out keep their defaults.
     preset: ``'default'`` (physical, nothing changed) or the name of a file in
     ``msg_configs/presets/`` (for example ``'paper'``).  overrides: last word.
     Unknown keys and bad values raise ConfigError naming the key, value, unit, range and file.
     """
-    p = Path(path) if path is not None else _default_params_file()
+    p = Path(path) if path is not None else config_file('uvms_sim.params.yaml')
     data = load_yaml(p)
-    if isinstance(data, Mapping) and any(
-            isinstance(v, Mapping) and 'ros__parameters' in v for v in data.values()):
-        section = _model_section(data, p)
-    elif isinstance(data, Mapping):
+    section = parameter_group(data, p, 'model')
+    if section is None:
+        if not isinstance(data, Mapping):
+            raise ConfigError(f'{p}: expected a mapping of model parameters')
         section = data
-    else:
-        raise ConfigError(f'{p}: expected a mapping of model parameters')
-    values: dict[str, Any] = {}
-    _merge(values, section, str(p))
-    missing = [s.name for s in PARAM_SCHEMA if s.name not in values]
-    if missing and path is not None:
-        base = load_params()
-        values = {**base.to_dict(), **values}
-    elif missing:
-        raise ConfigError(f'{p}: model parameters missing: {missing}')
+    values = check_mapping(section, PARAM_SCHEMA, str(p), require_all=path is None)
+    if path is not None:
+        values = {**load_params().to_dict(), **values}
     if preset not in (None, 'default'):
         pp = preset_path(str(preset))
         pdata = load_yaml(pp)
@@ -411,7 +292,7 @@ def load_params(path: str | Path | None = None, preset: str | None = None,
             pdata = {}
         if not isinstance(pdata, Mapping):
             raise ConfigError(f'{pp}: a preset must be a mapping of model parameters')
-        _merge(values, pdata, str(pp))
+        values.update(check_mapping(pdata, PARAM_SCHEMA, str(pp)))
     if overrides:
-        _merge(values, overrides, 'overrides')
+        values.update(check_mapping(overrides, PARAM_SCHEMA, 'overrides'))
     return UVMSParams(**values)

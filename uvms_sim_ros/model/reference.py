@@ -1,9 +1,9 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Adaptive reference integration of the same right-hand side (MODEL.md §9).
+"""Adaptive reference integration of the same right-hand side (docs/MODEL.md §9).
 
 Used to validate the fixed-step RK4 and in the invariant tests.  Default method and
-tolerances are MODEL.md's: LSODA, rtol 1e-8, atol 1e-10, max_step 0.02 s.
+tolerances are docs/MODEL.md's: LSODA, rtol 1e-8, atol 1e-10, max_step 0.02 s.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.drive import advance, HeldInput
 from uvms_sim_ros.model.model import UVMSModel
 
 InputFn = Callable[[float], np.ndarray]
@@ -62,15 +63,14 @@ def integrate_rk4(model: UVMSModel, x0: np.ndarray, t_end: float, dt: float,
     times = [0.0]
     states = [np.asarray(x0, float)]
     x = states[0]
-    const = not callable(u)
     k = 0
     while k < n:
         m = min(every, n - k)
-        if const:
-            x = model.step_n(x, u, k * dt, dt, m)  # type: ignore[arg-type]
+        if callable(u):
+            held = HeldInput.from_block(k, np.array([u((k + j) * dt) for j in range(m)]))
         else:
-            for j in range(m):
-                x = model.step(x, u((k + j) * dt), (k + j) * dt, dt)  # type: ignore[operator]
+            held = HeldInput([k], np.asarray(u, dtype=float).reshape(1, -1))
+        x = advance(model, x, held, k, k + m, 0.0, dt)
         k += m
         times.append(k * dt)
         states.append(x)

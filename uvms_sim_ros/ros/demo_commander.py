@@ -3,7 +3,7 @@
 """``uvms_demo_commander``: publish the built-in demo command sequence to a running uvms_sim.
 
 An example of driving the simulator from another node. It waits until ``uvms_sim`` subscribes
-to its command topics, then publishes the profile of :mod:`uvms_sim_ros.ros.demo` on
+to its command topics, then publishes the profile of :mod:`uvms_sim_ros.sim.demo` on
 ``cmd/wrench``, ``cmd/motor_torque`` and ``cmd/current`` at ``rate`` Hz for the demo's
 duration (10 s), publishes zero commands and exits with 0. Time is the node clock, so
 ``--ros-args -p use_sim_time:=true`` follows the simulator's ``/clock`` (useful when the
@@ -25,7 +25,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-from uvms_sim_ros.ros.demo import demo_command, demo_duration, DEMOS
+from uvms_sim_ros.sim.demo import demo_command, demo_duration, DEMOS
 
 __all__ = ['DemoCommander', 'main']
 

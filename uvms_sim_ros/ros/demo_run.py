@@ -29,6 +29,8 @@ import sys
 import time
 from typing import Any
 
+from uvms_sim_ros.bag.reader import open_bag
+
 __all__ = ['main', 'plot_demo_bag']
 
 DEMO_TIME = 10.0  # s, the 'default' demo
@@ -39,7 +41,7 @@ def _script(name: str) -> list[str]:
     found = str(local) if local.exists() else shutil.which(name)
     if found:
         return [found]
-    module = {'uvms_sim': 'uvms_sim_ros.ros.sim_node',
+    module = {'uvms_sim': 'uvms_sim_ros.ros.node',
               'uvms_demo_commander': 'uvms_sim_ros.ros.demo_commander'}[name]
     return [sys.executable, '-m', module]
 
@@ -50,7 +52,6 @@ def plot_demo_bag(bag: Path, png: Path) -> dict[str, Any]:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     import numpy as np
-    from uvms_sim_ros.bag.reader import open_bag
 
     data = open_bag(bag)
     odom, js, ee = data.odom, data.joint_states, data.ee_pose

@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Figure checks (MODEL.md §8): each claim of the paper as a property of the variant results.
+"""Figure checks (docs/MODEL.md §8): each claim of the paper as a property of the variant results.
 
 A check is ``fn(run, **params) -> CheckResult(passed, numbers, text)`` registered in
 :data:`CHECKS` under its name; a scenario's ``check:`` entry names it and gives its keyword
@@ -278,7 +278,7 @@ def approaches(run, variants: list, quantity: str, channel: str,
 
 
 def terminal_speed_value(params, axis: str, force: float) -> float:
-    """Speed (m/s) where linear plus quadratic hull drag balance ``force`` (MODEL.md §5.3-5.4).
+    """Speed (m/s) where linear and quadratic hull drag balance ``force`` (docs/MODEL.md §5.3-4).
 
     surge: c_u U + 1/2 rho C_d,ax (pi D^2/4) U^2 = F; sway/heave: c U + 1/2 rho C_d D L U^2 = F.
     """
@@ -354,7 +354,7 @@ def oscillation_half_cycles(t: np.ndarray, y: np.ndarray) -> int:
 
 @register('variants')
 def viv_oscillation(run, variants: list, quantity: str, rtol: float = 0.15) -> CheckResult:
-    """``quantity`` oscillates at the VIV frequency omega = 2 pi St U_perp / D (MODEL.md §5.6).
+    """``quantity`` oscillates at the VIV frequency 2 pi St U_perp / D (docs/MODEL.md §5.6).
 
     The number of extrema of the detrended signal equals the phase advance of the integrated
     VIV phase (phi_vs(T) - phi_vs(0)) / pi within rtol.
@@ -405,7 +405,7 @@ def transmitted(run, variants: list, quantity: str, leader: str,
 @register('variant')
 def static_angle(run, variant: str, quantity: str, torque: float, rtol: float = 0.1,
                  decay: bool = True) -> CheckResult:
-    """Check the angle oscillates about asin(torque / (B z_b)) (righting moment, MODEL.md §5.1).
+    """Check the angle oscillates about asin(torque / (B z_b)) (docs/MODEL.md §5.1).
 
     The mean over the last quarter is within rtol of it; if ``decay``, the peak-to-peak of
     the last quarter is smaller than that of the first quarter.

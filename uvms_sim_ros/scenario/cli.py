@@ -18,6 +18,12 @@ import sys
 import time
 
 from uvms_sim_ros.errors import ConfigError, DivergenceError, UVMSError
+from uvms_sim_ros.scenario.checks import run_checks
+from uvms_sim_ros.scenario.loader import available, load_scenario
+from uvms_sim_ros.scenario.plots import plot_run
+from uvms_sim_ros.scenario.report import ScenarioOutcome, write_report
+from uvms_sim_ros.scenario.results import ScenarioRun
+from uvms_sim_ros.scenario.runner import run_variant
 
 
 class ProgressBar:
@@ -82,12 +88,6 @@ def _parser() -> argparse.ArgumentParser:
 def run_one(scenario, out: Path, duration: float | None, bar: ProgressBar, *,
             plot: bool = True, bag: bool = False):
     """Run, save, plot and check one scenario; return its ScenarioOutcome."""
-    from uvms_sim_ros.scenario.checks import run_checks
-    from uvms_sim_ros.scenario.plots import plot_run
-    from uvms_sim_ros.scenario.report import ScenarioOutcome
-    from uvms_sim_ros.scenario.results import ScenarioRun
-    from uvms_sim_ros.scenario.runner import run_variant
-
     t0 = time.perf_counter()
     results = {}
     csvs = []
@@ -114,7 +114,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit status."""
     args = _parser().parse_args(argv)
     try:
-        from uvms_sim_ros.scenario.loader import available, load_scenario
         if args.list:
             for name in available():
                 sc = load_scenario(name)
@@ -153,7 +152,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         for c in o.checks:
             print(f'    {"ok  " if c.passed else "FAIL"} {c.name}: {c.text}')
     if args.scenario == 'all':
-        from uvms_sim_ros.scenario.report import write_report
         rep = write_report(outcomes, args.out / 'report.md')
         print(f'report: {rep}')
     return 0 if all(o.passed for o in outcomes) else 1

@@ -8,9 +8,9 @@ from collections.abc import Mapping
 import functools
 from pathlib import Path
 
+from uvms_sim_ros.config.yaml_io import load_yaml, loads_yaml
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import INPUT_NAMES, load_params
-from uvms_sim_ros.model.yaml_io import load_yaml, loads_yaml
 from uvms_sim_ros.paths import config_dir
 from uvms_sim_ros.scenario.checks import CHECKS
 from uvms_sim_ros.scenario.schema import Scenario, scenario_from_mapping

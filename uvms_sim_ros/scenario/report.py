@@ -39,7 +39,7 @@ def write_report(outcomes: Sequence[ScenarioOutcome], path: Path) -> Path:
     n_pass = sum(o.passed for o in outcomes)
     lines = ['# uvms_sim_ros: paper figures reproduced', '',
              'Shah, Karkoub, Kerimoglu & Wang, *Robotica* 2021, Section 3; model and settings: '
-             "MODEL.md §8. Each check is the figure's claim as a property of the simulated "
+             "docs/MODEL.md §8. Each check is the figure's claim as a property of the simulated "
              'outputs.', '',
              f'**{n_pass} of {len(outcomes)} figures pass their checks.**', '',
              '| Figure | Scenario | Duration (s) | Checks | Result | Wall time (s) |',

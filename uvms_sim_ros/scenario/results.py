@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model import UVMSModel
+from uvms_sim_ros.model.rotations import quat_xyzw_to_rot
 
 #: columns computed from the sampled outputs and the parameters (not in OUTPUT_COLUMNS)
 DERIVED = ('delta1', 'delta2', 'delta1_dot', 'delta2_dot', 'gamma1', 'gamma2',
@@ -50,23 +52,16 @@ class VariantResult:
 
     def ee_body(self) -> np.ndarray:
         """End effector relative to O_v in body coordinates, R^T (p_e - p), shape (n, 3) (m)."""
-        qx, qy, qz, qw = (self[c] for c in ('qx', 'qy', 'qz', 'qw'))
+        q = np.stack([self[c] for c in ('qx', 'qy', 'qz', 'qw')], axis=1)
         d = np.stack([self['x_e'] - self['x'], self['y_e'] - self['y'],
                       self['z_e'] - self['z']], axis=1)
-        # rows of R (world <- body) from the unit quaternion (x, y, z, w)
-        r = np.empty((len(qw), 3, 3))
-        r[:, 0] = np.stack([1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qz * qw),
-                            2 * (qx * qz + qy * qw)], axis=1)
-        r[:, 1] = np.stack([2 * (qx * qy + qz * qw), 1 - 2 * (qx**2 + qz**2),
-                            2 * (qy * qz - qx * qw)], axis=1)
-        r[:, 2] = np.stack([2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw),
-                            1 - 2 * (qx**2 + qy**2)], axis=1)
-        return np.einsum('nji,nj->ni', r, d)
+        return np.einsum('nji,nj->ni', quat_xyzw_to_rot(q), d)
 
     def _derived(self, column: str) -> np.ndarray:
         """Joint deflection delta_n = beta_n/N - alpha_n, its rate, and the spring torque Gamma.
 
-        Gamma_n (MODEL.md §4): hysteretic sigma K delta + (1 - sigma) K z_h with
+        Gamma_n is the model's own spring law (docs/MODEL.md §4.2-§4.3,
+        :meth:`UVMSModel.restoring_torque`): hysteretic sigma K delta + (1 - sigma) K z_h with
         K = k_l (1 + kappa delta^2); torsional k_l delta; rigid 0.
         """
         if column in ('x_eb', 'y_eb', 'z_eb'):
@@ -79,12 +74,7 @@ class VariantResult:
         delta = self[f'beta{n}'] / p.N - self[f'alpha{n}']
         if column.startswith('delta'):
             return delta
-        if p.joint == 'hysteretic':
-            k = p.k_l * (1.0 + p.bw_kappa * delta**2)
-            return p.bw_sigma * k * delta + (1.0 - p.bw_sigma) * k * self[f'z_h{n}']
-        if p.joint == 'torsional':
-            return p.k_l * delta
-        return np.zeros_like(delta)
+        return UVMSModel(p).restoring_torque(delta, self[f'z_h{n}'])
 
     def write_csv(self, path: Path) -> Path:
         """Write the samples as CSV with an OUTPUT_COLUMNS header; return the path."""

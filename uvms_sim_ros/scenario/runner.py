@@ -14,15 +14,17 @@ Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. fl
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 import math
 from pathlib import Path
 import time
 from types import MappingProxyType
 
 import numpy as np
+from uvms_sim_ros.bag.runrecorder import RunRecorder
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, layout, load_params, OUTPUT_COLUMNS, UVMSModel
+from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
 from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
 from uvms_sim_ros.scenario.schema import Scenario, Variant
 
@@ -66,20 +68,8 @@ def initial_state(model: UVMSModel, params, variant: Variant) -> np.ndarray:
 
 def steps_per_sample(dt: float, output_rate: float, source: str = '') -> int:
     """Return n = (1/output_rate)/dt, checking that it is a whole number of steps."""
-    n = round(1.0 / (output_rate * dt))
-    if n < 1 or abs(n * dt * output_rate - 1.0) > 1e-9:
-        where = f'{source}: ' if source else ''
-        raise ConfigError(f'{where}output period 1/output_rate = {1.0 / output_rate:g} s is not '
-                          f'a whole multiple of the physics step dt = {dt:g} s')
-    return int(n)
-
-
-def _groups(u_block: np.ndarray) -> Iterable[tuple]:
-    """Yield (start, count) runs of identical consecutive rows of ``u_block``."""
-    change = np.any(u_block[1:] != u_block[:-1], axis=1)
-    starts = np.concatenate([[0], np.nonzero(change)[0] + 1, [len(u_block)]])
-    for a, b in zip(starts[:-1], starts[1:]):
-        yield int(a), int(b - a)
+    where = f'{source}: ' if source else ''
+    return steps_per_period(dt, 1.0 / output_rate, f'{where}output_rate = {output_rate:g} Hz')
 
 
 def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None = None,
@@ -102,7 +92,6 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None 
     x = initial_state(model, params, variant)
     recorder = None
     if bag is not None:
-        from uvms_sim_ros.bag.runrecorder import RunRecorder
         recorder = RunRecorder(bag, params, x, dt, steps_per_control=n, source='scenario',
                                extra={'scenario': scenario.name, 'variant': variant.name,
                                       'scenario_file': scenario.source})
@@ -141,16 +130,16 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
             break
         try:
             if u_const is not None:
-                x = model.step_n(x, u_const, t_i, dt, n)
+                held = HeldInput([step0], u_const.reshape(1, -1))
             else:
                 t_k = (step0 + k_offsets) * dt
-                u_block = np.stack([np.asarray(p.value(t_k), dtype=float) for p in profiles],
-                                   axis=1)
+                held = HeldInput.from_block(step0, np.stack(
+                    [np.asarray(p.value(t_k), dtype=float) for p in profiles], axis=1))
                 if recorder is not None:
-                    for a, _count in _groups(u_block):
-                        recorder.inputs(step0 + a, u_block[a])
-                # one compiled call for the whole output period, one input row per step
-                x = model.step_seq(x, u_block, t_i, dt)
+                    for k, row in zip(held.steps.tolist(), held.rows):
+                        recorder.inputs(k, row)
+            # one compiled call for the whole output period, one input row per step
+            x = advance(model, x, held, step0, step0 + n, 0.0, dt)
         except DivergenceError as exc:
             raise DivergenceError(f'scenario {scenario.name!r} variant {variant.name!r}: {exc}',
                                   exc.state_name, exc.time, exc.value) from exc

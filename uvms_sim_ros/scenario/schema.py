@@ -33,14 +33,13 @@ import re
 from types import MappingProxyType
 from typing import Any
 
+from uvms_sim_ros.config.yaml_io import where
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model.yaml_io import where
+from uvms_sim_ros.model.layout import INPUT_NAMES
 from uvms_sim_ros.scenario.profiles import profile_from_mapping, ZERO
 
-#: The 11 model inputs (uvms_sim_ros.model.INPUT_NAMES; repeated here only as a fallback
-#: for documentation, the loader uses the model's tuple).
-INPUT_CHANNELS = ('f_u', 'f_v', 'f_w', 'tau_p', 'tau_q', 'tau_r', 'tau_beta1', 'tau_beta2',
-                  'current_x', 'current_y', 'current_z')
+#: The 11 model inputs, the channels a scenario may drive
+INPUT_CHANNELS = INPUT_NAMES
 
 #: initial-state key -> (length, unit, description)
 INITIAL_KEYS = {

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-__all__ = ['DEMOS', 'DemoCommand', 'demo_command', 'demo_duration']
+__all__ = ['DEMOS', 'DEMO_CHOICES', 'DemoCommand', 'demo_command', 'demo_duration']
 
 
 class DemoCommand(NamedTuple):
@@ -49,6 +49,8 @@ def _default(t: float) -> DemoCommand:
 
 #: name -> (profile function of time since start, duration in s)
 DEMOS = {'default': (_default, 10.0)}
+#: values of the ``node.demo`` switch: off, then every demo name (the first is 'on')
+DEMO_CHOICES = ('', *DEMOS)
 
 
 def demo_duration(name: str) -> float:

@@ -5,17 +5,17 @@
 Every model parameter of :data:`uvms_sim_ros.model.params.PARAM_SCHEMA` becomes the ROS
 parameter ``model.<name>`` with a :class:`ParameterDescriptor` carrying the description with its
 unit and allowed range, a :class:`FloatingPointRange` for floats, and ``read_only`` unless the
-spec is ``live``. The node parameters of :data:`uvms_sim_ros.ros.node_params.NODE_SCHEMA` become
-``node.<name>`` the same way. Defaults come from ``msg_configs/uvms_sim.params.yaml`` (through
+spec is ``live``. The node parameters of :data:`uvms_sim_ros.sim.config.NODE_SCHEMA` become
+``node.<name>`` the same way: both schemas are :class:`~uvms_sim_ros.config.spec.ParamSpec`
+tuples, and every value (start-up override or live change) is checked by
+:meth:`ParamSpec.check`. Defaults come from ``msg_configs/uvms_sim.params.yaml`` (through
 :func:`~uvms_sim_ros.model.params.load_params` and
-:func:`~uvms_sim_ros.ros.node_params.load_node_defaults`), so ``--params-file`` on that file
-changes nothing.
+:func:`~uvms_sim_ros.sim.config.load_node_defaults`), so ``--params-file`` on that file
+changes nothing. The reference table of all of them: docs/PARAMETERS.md.
 """
 
 from __future__ import annotations
 
-import difflib
-import math
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
@@ -25,17 +25,13 @@ from rclpy.exceptions import (
     ParameterException,
 )
 from rclpy.node import Node
+from uvms_sim_ros.config.spec import ParamSpec, suggest
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model.params import PARAM_SCHEMA, ParamSpec, SCHEMA_BY_NAME, UVMSParams
-from uvms_sim_ros.ros.node_params import (
-    NODE_SCHEMA,
-    NODE_SCHEMA_BY_NAME,
-    NodeConfig,
-    NodeParamSpec,
-)
+from uvms_sim_ros.model.params import PARAM_SCHEMA, SCHEMA_BY_NAME, UVMSParams
+from uvms_sim_ros.sim.config import NODE_SCHEMA, NODE_SCHEMA_BY_NAME, NodeConfig
 
-__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all',
-           'model_descriptor', 'node_descriptor', 'read_model_params', 'read_node_config']
+__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all', 'descriptor',
+           'read_model_params', 'read_node_config']
 
 MODEL_PREFIX = 'model.'
 NODE_PREFIX = 'node.'
@@ -53,34 +49,16 @@ def _description(description: str, unit: str, allowed: str, live: bool) -> str:
     return f'{description}{unit_text}; allowed: {allowed}; {when}'
 
 
-def model_descriptor(spec: ParamSpec) -> ParameterDescriptor:
-    """Return the ROS parameter descriptor of model parameter ``spec``."""
+def descriptor(spec: ParamSpec, prefix: str) -> ParameterDescriptor:
+    """Return the ROS parameter descriptor of ``spec`` named ``prefix + spec.name``."""
     d = ParameterDescriptor(
-        name=MODEL_PREFIX + spec.name, type=_TYPES[spec.kind],
+        name=prefix + spec.name,
         description=_description(spec.description, spec.unit, spec.range_text(), spec.live),
-        read_only=not spec.live)
-    if spec.choices:
-        d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
-    if spec.kind == 'float_array':
-        d.additional_constraints = f'{spec.length} numbers, each in {spec.range_text()}'
-    if spec.kind == 'float' and spec.low is not None and spec.high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                     to_value=float(spec.high), step=0.0)]
-    return d
-
-
-def node_descriptor(spec: NodeParamSpec) -> ParameterDescriptor:
-    """Return the ROS parameter descriptor of node parameter ``spec``."""
-    d = ParameterDescriptor(
-        name=NODE_PREFIX + spec.name,
-        description=_description(spec.description, spec.unit, spec.range_text(), spec.live),
-        read_only=not spec.live)
-    if spec.kind == 'demo':
-        d.dynamic_typing = True  # a boolean or a demo name
+        read_only=not spec.live, additional_constraints=spec.range_text())
+    if spec.kind == 'switch':
+        d.dynamic_typing = True  # a boolean or one of the choices
     else:
         d.type = _TYPES[spec.kind]
-    if spec.choices:
-        d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
     if spec.kind == 'float' and spec.low is not None and spec.high is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
                                                      to_value=float(spec.high), step=0.0)]
@@ -108,9 +86,7 @@ def _unknown_overrides(node: Node) -> list[str]:
             known = [NODE_PREFIX + k for k in NODE_SCHEMA_BY_NAME]
         else:
             continue
-        close = [k for k in known if k.lower() == name.lower()] or \
-            difflib.get_close_matches(name, known, n=1)
-        bad.append(f"'{name}'" + (f" (did you mean '{close[0]}'?)" if close else ''))
+        bad.append(f"'{name}'" + suggest(name, known))
     return bad
 
 
@@ -124,17 +100,15 @@ def declare_all(node: Node, model_defaults: UVMSParams, node_defaults: NodeConfi
     if unknown:
         raise ConfigError('unknown parameter(s) in the overrides: ' + ', '.join(unknown))
     items: list[tuple[str, Any, ParameterDescriptor, str]] = []
-    for spec in PARAM_SCHEMA:
-        items.append((MODEL_PREFIX + spec.name, _ros_value(getattr(model_defaults, spec.name)),
-                      model_descriptor(spec), spec.range_text() + (
-                          f' {spec.unit}' if spec.unit else '')))
-    for nspec in NODE_SCHEMA:
-        items.append((NODE_PREFIX + nspec.name, getattr(node_defaults, nspec.name),
-                      node_descriptor(nspec), nspec.range_text() + (
-                          f' {nspec.unit}' if nspec.unit else '')))
-    for name, default, descriptor, allowed in items:
+    for schema, prefix, defaults in ((PARAM_SCHEMA, MODEL_PREFIX, model_defaults),
+                                     (NODE_SCHEMA, NODE_PREFIX, node_defaults)):
+        for spec in schema:
+            unit = f' {spec.unit}' if spec.unit else ''
+            items.append((prefix + spec.name, _ros_value(getattr(defaults, spec.name)),
+                          descriptor(spec, prefix), spec.range_text() + unit))
+    for name, default, desc, allowed in items:
         try:
-            node.declare_parameter(name, default, descriptor)
+            node.declare_parameter(name, default, desc)
         except InvalidParameterTypeException as exc:
             kind = type(default).__name__
             if isinstance(default, list):
@@ -173,45 +147,17 @@ def _from_ros(value: Any) -> Any:
     return tuple(float(v) for v in value)
 
 
-def check_model_value(spec: ParamSpec, value: Any) -> str:
-    """Return '' if ``value`` is valid for model parameter ``spec``, else the reason."""
-    unit = f' {spec.unit}' if spec.unit else ''
-    reason = (f'model.{spec.name} = {value!r}{unit} refused: expected {spec.range_text()} '
-              f'({spec.description})')
-    if spec.kind == 'float_array':
-        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
-            return reason
-        if len(value) != spec.length:
-            return f'{reason}; got {len(value)} numbers'
-        numbers = list(value)
-    elif spec.kind == 'float':
-        numbers = [value]
-    else:
-        return ''
-    for v in numbers:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            return reason
-        if spec.low is not None and (v < spec.low or (spec.low_open and v == spec.low)):
-            return reason
-        if spec.high is not None and v > spec.high:
-            return reason
-    return ''
-
-
 def check_live_parameter(name: str, value: Any) -> str:
     """Return '' if the live change ``name := value`` is acceptable, else the reason."""
-    if name.startswith(MODEL_PREFIX):
-        spec = SCHEMA_BY_NAME.get(name[len(MODEL_PREFIX):])
-        if spec is None:
-            return f'{name}: no such model parameter'
-        return check_model_value(spec, _from_ros(value))
-    if name.startswith(NODE_PREFIX):
-        nspec = NODE_SCHEMA_BY_NAME.get(name[len(NODE_PREFIX):])
-        if nspec is None:
-            return f'{name}: no such node parameter'
-        try:
-            nspec.check(value)
-        except ConfigError as exc:
-            return f'{name} refused: {exc}'
-        return ''
+    for prefix, by_name in ((MODEL_PREFIX, SCHEMA_BY_NAME), (NODE_PREFIX, NODE_SCHEMA_BY_NAME)):
+        if name.startswith(prefix):
+            spec = by_name.get(name[len(prefix):])
+            if spec is None:
+                return f'{name}: no such {prefix[:-1]} parameter'
+            try:
+                spec.check(_from_ros(value) if spec.kind == 'float_array' else value,
+                           prefix=prefix)
+            except ConfigError as exc:
+                return f'{name} refused: {exc}'
+            return ''
     return ''

@@ -8,7 +8,7 @@ and prints the best (least disturbed) wall time and process CPU time per control
 The difference is what recording costs the loop (caller-side serialization and queueing
 plus the writer thread).
 
-Usage: ``python -m uvms_sim_ros.bag.bench_record_overhead [--sim S] [--repeat N]``
+Usage: ``python -m uvms_sim_ros.bench.record_overhead [--sim S] [--repeat N]``
 (DDS stays on localhost, domain 97 unless ROS_DOMAIN_ID is set).
 """
 
@@ -23,6 +23,8 @@ import tempfile
 import threading
 import time
 
+from uvms_sim_ros.ros.node import UVMSSimNode
+
 
 def _cpu() -> float:
     r = resource.getrusage(resource.RUSAGE_SELF)
@@ -34,7 +36,6 @@ def run_once(ctx: object, sim_s: float, storage: str | None, out: Path) -> tuple
     """Return (wall s, cpu s, control periods) of one run; ``storage`` None = no recording."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from uvms_sim_ros.ros.sim_node import UVMSSimNode
 
     params = [Parameter('node.duration', value=sim_s),
               Parameter('node.real_time_factor', value=0.0)]
@@ -50,10 +51,10 @@ def run_once(ctx: object, sim_s: float, storage: str | None, out: Path) -> tuple
     spin.start()
     c0, t0 = _cpu(), time.perf_counter()
     sim.start()
-    sim.finished.wait(600.0)
+    sim.loop.finished.wait(600.0)
     sim.stop()                           # includes the bag's finalization
     wall, cpu = time.perf_counter() - t0, _cpu() - c0
-    ticks = sim.published_ticks
+    ticks = sim.loop.published_ticks
     executor.shutdown(timeout_sec=2.0)
     spin.join(timeout=5.0)
     sim.destroy_node()

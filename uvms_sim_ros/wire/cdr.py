@@ -9,7 +9,7 @@ endian: the 4-byte encapsulation header ``00 01 00 00``, then every primitive al
 size relative to the end of that header; a string as a uint32 length including the NUL, the
 bytes and the NUL; a sequence as a uint32 count and the elements), and then only packs the
 numbers into a copy of the constant bytes. ``rclpy.serialization.serialize_message`` of the
-same message gives identical bytes (``test/test_ros_units.py`` checks every output message);
+same message gives identical bytes (``test/test_wire.py`` checks every output message);
 it takes ~5-15 us per message here, most of it converting the Python message object.
 
 No rclpy import: this module is plain ``struct``.

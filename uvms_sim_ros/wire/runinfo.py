@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import math
 from typing import Any
 
+from uvms_sim_ros import __version__
 import yaml
 
 __all__ = ['CUSTOM_DATA_KEY', 'RunInfo', 'package_version']
@@ -30,7 +31,6 @@ def package_version() -> str:
     except Exception:  # noqa: BLE001 - not installed: the source tree is still usable
         pass
     try:
-        from uvms_sim_ros import __version__
         return str(__version__)
     except ImportError:
         return '0+unknown'

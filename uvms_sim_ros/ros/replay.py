@@ -35,9 +35,9 @@ import threading
 import time
 from typing import Any
 
-from uvms_sim_ros.bag import topics as tp
 from uvms_sim_ros.bag.reader import RawMessage, read_raw
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.wire import topics as tp
 
 __all__ = ['COMMAND_NAMES', 'Replayer', 'main', 'wall_schedule']
 

@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Topic names, message types and message definitions recorded in uvms_sim_ros bags.
+"""Topic names, message types and message definitions of the node and its bags (no ROS import).
 
 Relative names (``cmd/wrench``) live under the node namespace, which is a parameter everywhere
 (:func:`resolve`); absolute names (``/clock``) do not. The two bag-only records are
@@ -9,24 +9,24 @@ Relative names (``cmd/wrench``) live under the node namespace, which is a parame
   :data:`APPLIED_INPUT_MSGDEF`, registered in the bag from its text), one message each time the
   model input vector ``u`` changes, naming the physics step from which it holds; and
 * ``run_info`` of type ``std_msgs/msg/String`` whose ``data`` is the YAML of
-  :class:`uvms_sim_ros.bag.runinfo.RunInfo`, written once at the start.
+  :class:`uvms_sim_ros.wire.runinfo.RunInfo`, written once at the start.
+
+The node subscribes and publishes exactly these names; the bag writer, reader, replay and
+re-simulation tools look them up here.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-import functools
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:  # pragma: no cover
-    from rosbags.typesys.store import Typestore
+from uvms_sim_ros.model.layout import INPUT_NAMES
+from uvms_sim_ros.wire.outputs import JOINT_NAMES
 
 __all__ = [
     'APPLIED_INPUT', 'APPLIED_INPUT_MSGDEF', 'APPLIED_INPUT_TYPE', 'CLOCK', 'CMD_CURRENT',
-    'CMD_MOTOR_TORQUE', 'CMD_WRENCH', 'COMMAND_TOPICS', 'EE_POSE', 'INPUT_NAMES_BAG',
+    'CMD_MOTOR_TORQUE', 'CMD_WRENCH', 'COMMAND_TOPICS', 'EE_POSE', 'INPUT_NAMES',
     'JOINT_NAMES', 'JOINT_STATES', 'ODOM', 'OUTPUT_TOPICS', 'RUN_INFO', 'RUN_INFO_TYPE',
     'TOPICS', 'TOPIC_BY_NAME', 'TopicSpec', 'normalize_namespace', 'relative_name', 'resolve',
-    'typestore',
 ]
 
 
@@ -57,13 +57,6 @@ class TopicSpec:
             raise ValueError(f'TopicSpec {self.name!r}: msgtype {self.msgtype!r} is not of the '
                              "form 'pkg/msg/Name'")
 
-
-#: Joint names in ``joint_states`` (arm joints first, then the motor shafts).
-JOINT_NAMES = ('joint1', 'joint2', 'motor1', 'motor2')
-
-#: Model input order of ``AppliedInput.u`` (same as ``uvms_sim_ros.model.INPUT_NAMES``).
-INPUT_NAMES_BAG = ('f_u', 'f_v', 'f_w', 'tau_p', 'tau_q', 'tau_r', 'tau_beta1', 'tau_beta2',
-                   'current_x', 'current_y', 'current_z')
 
 APPLIED_INPUT_TYPE = 'uvms_sim_ros/msg/AppliedInput'
 RUN_INFO_TYPE = 'std_msgs/msg/String'
@@ -135,16 +128,3 @@ def relative_name(topic: str, namespace: str | None) -> str | None:
         if resolve(spec.name, namespace) == topic:
             return spec.name
     return None
-
-
-@functools.lru_cache(maxsize=1)
-def typestore() -> Typestore:
-    """Rosbags typestore with the Jazzy types plus ``uvms_sim_ros/msg/AppliedInput``.
-
-    The typestore is cached: treat it as read-only.
-    """
-    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-
-    store = get_typestore(Stores.ROS2_JAZZY)
-    store.register(get_types_from_msg(APPLIED_INPUT_MSGDEF, APPLIED_INPUT_TYPE))
-    return store

@@ -7,7 +7,7 @@ Records the message mix of a node run (per step: ``/clock``; per output period: 
 and prints, per storage and writer mode, the caller-side cost per message (what the
 real-time loop pays), end-to-end messages/s and MB/s including ``close()``.
 
-Usage: ``python -m uvms_sim_ros.bag.bench_write [--steps N] [--out DIR]``
+Usage: ``python -m uvms_sim_ros.bench.bag_write [--steps N] [--out DIR]``
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import tempfile
 import time
 
 import numpy as np
+from uvms_sim_ros.bag import BagRecorder
 
 
 def _messages() -> dict[str, object]:
@@ -42,7 +43,6 @@ def _messages() -> dict[str, object]:
 def run(storage: str, threaded: bool, steps: int, out: Path, prebuilt: bool) -> dict[str, float]:
     """Record ``steps`` physics steps; return timing figures."""
     from rclpy.serialization import serialize_message
-    from uvms_sim_ros.bag import BagRecorder
 
     msgs = _messages()
     raw = {k: serialize_message(v) for k, v in msgs.items()}

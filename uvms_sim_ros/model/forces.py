@@ -1,0 +1,160 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Joint, friction and hydrodynamic loads of the kernels (compiled; docs/MODEL.md §4-§5).
+
+The one definition of each constitutive law: the Stribeck friction (eqs 21-22,
+:func:`friction_torque`), the torsional and Bouc-Wen joints (eqs 17-20 corrected,
+:func:`restoring_torque`, :func:`joint_torque`), hydrostatic point forces (eq 26,
+:func:`hydrostatic`) and the cylinder's strip drag and vortex-induced lift (eqs 27-29
+corrected, :func:`cylinder`). Parameters come from ``pf`` / ``iw``
+(:mod:`uvms_sim_ros.model.kernel_layout`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from uvms_sim_ros.model.jit import jit, Vec6
+from uvms_sim_ros.model.kernel_layout import (
+    HYSTERETIC,
+    I_BW_ABS,
+    I_DRAG,
+    I_JOINT,
+    I_VIV_PAPER,
+    P_BW_A,
+    P_BW_AMP,
+    P_BW_B,
+    P_BW_KAPPA,
+    P_BW_N,
+    P_BW_SIGMA,
+    P_C_D,
+    P_C_J,
+    P_C_L,
+    P_F_C,
+    P_F_S,
+    P_K_L,
+    P_LAMBDA_F,
+    P_MU_S,
+    P_RHO,
+    P_ST,
+    P_V_S,
+    P_VIV_PHASE0,
+    RIGID,
+    TORSIONAL,
+)
+
+# 8-point Gauss-Legendre nodes and weights on [-1, 1] (strip-theory drag, docs/MODEL.md §5.4)
+GL_X = np.array([-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                 -0.1834346424956498, 0.1834346424956498, 0.5255324099163290,
+                 0.7966664774136267, 0.9602898564975363])
+GL_W = np.array([0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                 0.2223810344533745, 0.1012285362903763])
+
+
+@jit
+def hydrostatic(rows: np.ndarray, k0: int, k1: int, ux: float, uy: float, uz: float) -> Vec6:
+    """Wrench of point forces F_up * up at rows[k0:k1] = (x, y, z, F_up) (docs/MODEL.md §5.1)."""
+    n0 = n1 = n2 = f0 = f1 = f2 = 0.0
+    for k in range(k0, k1):
+        px, py, pz, fu = rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3]
+        fx, fy, fz = fu * ux, fu * uy, fu * uz
+        n0 += py * fz - pz * fy
+        n1 += pz * fx - px * fz
+        n2 += px * fy - py * fx
+        f0 += fx
+        f1 += fy
+        f2 += fz
+    return (n0, n1, n2, f0, f1, f2)
+
+
+@jit
+def cylinder(pf: np.ndarray, iw: np.ndarray, V: Vec6, s0: float, length: float, diam: float,
+             with_viv: int, phase: float, t: float) -> tuple[Vec6, float]:
+    """Cross-flow strip drag and vortex-induced lift on a cylinder along body x, s0..s0+L.
+
+    V: body twist relative to the water.  Returns the external wrench at the body origin
+    and the VIV phase rate 2 pi St U / D (docs/MODEL.md §5.4, §5.6; eqs 27-29 corrected).
+    """
+    wx, wy, wz, vx, vy, vz = V
+    fy = fz = my = mz = 0.0
+    if iw[I_DRAG] == 1:
+        half = 0.5 * length
+        mid = s0 + half
+        kq = 0.5 * pf[P_RHO] * pf[P_C_D] * diam * half
+        for g in range(8):
+            sx = mid + half * GL_X[g]
+            # velocity of the point (sx, 0, 0): v + omega x r; cross-flow part (0, py, pz)
+            py = vy + wz * sx
+            pz = vz - wy * sx
+            wgt = GL_W[g] * kq * math.sqrt(py * py + pz * pz)
+            fy -= wgt * py
+            fz -= wgt * pz
+            # moment of (0, -wgt py, -wgt pz) at (sx, 0, 0)
+            my += sx * wgt * pz
+            mz -= sx * wgt * py
+    rate = 0.0
+    if with_viv == 1:
+        cx = s0 + 0.5 * length
+        py = vy + wz * cx
+        pz = vz - wy * cx
+        U = math.sqrt(py * py + pz * pz)
+        rate = 2.0 * math.pi * pf[P_ST] * U / diam
+        if iw[I_VIV_PAPER] == 1:
+            # eq 28 literal: (pi/4) C_l rho D U^2 cos(omega_vs t + theta), per unit length
+            amp = (0.25 * math.pi * pf[P_C_L] * pf[P_RHO] * diam * U
+                   * math.cos(rate * t + pf[P_VIV_PHASE0]))
+        else:
+            amp = 0.5 * pf[P_RHO] * pf[P_C_L] * diam * length * U * math.cos(phase)
+        # lift along e_x x v_perp = (0, -pz, py), applied at the centre
+        ly = -amp * pz
+        lz = amp * py
+        fy += ly
+        fz += lz
+        my -= cx * lz
+        mz += cx * ly
+    return (0.0, my, mz, 0.0, fy, fz), rate
+
+
+@jit
+def friction_torque(pf: np.ndarray, w: float) -> float:
+    """Stribeck motor friction f(beta_dot), eqs 21-22; sig(x) = tanh(lambda x / 2) (§4.4)."""
+    return math.tanh(0.5 * pf[P_LAMBDA_F] * w) * (
+        pf[P_F_C] + pf[P_F_S] * math.exp(-((abs(w) / pf[P_V_S]) ** pf[P_MU_S])))
+
+
+@jit
+def restoring_torque(pf: np.ndarray, iw: np.ndarray, delta: float, z: float) -> float:
+    """Spring torque Gamma of a flexible joint at deflection ``delta`` (rad), N m (§4.2-4.3).
+
+    Torsional: k_l delta. Hysteretic (eq 19 corrected): sigma K delta + (1 - sigma) K z with
+    K = k_l (1 + kappa delta^2), z the Bouc-Wen state ('paper_abs': the printed |z|). Rigid: 0.
+    """
+    if iw[I_JOINT] == TORSIONAL:
+        return pf[P_K_L] * delta
+    if iw[I_JOINT] == HYSTERETIC:
+        K = pf[P_K_L] * (1.0 + pf[P_BW_KAPPA] * delta * delta)
+        zz = abs(z) if iw[I_BW_ABS] == 1 else z
+        return pf[P_BW_SIGMA] * K * delta + (1.0 - pf[P_BW_SIGMA]) * K * zz
+    return 0.0
+
+
+@jit
+def joint_torque(pf: np.ndarray, iw: np.ndarray, delta: float, ddelta: float,
+                 z: float) -> tuple[float, float]:
+    """Return the transmitted joint torque tau_n and dz/dt (eqs 17-20 corrected, §4.2-4.3).
+
+    tau_n = Gamma(delta, z) + c_j delta_dot (:func:`restoring_torque`); the Bouc-Wen state
+    obeys z_dot = A delta_dot - a |delta_dot| |z|^(n-1) z - b delta_dot |z|^n (eq 20).
+    """
+    if iw[I_JOINT] == RIGID:
+        return 0.0, 0.0
+    gam = restoring_torque(pf, iw, delta, z)
+    zdot = 0.0
+    if iw[I_JOINT] == HYSTERETIC:
+        az = abs(z)
+        azn1 = az ** (pf[P_BW_N] - 1.0)
+        zdot = (pf[P_BW_AMP] * ddelta - pf[P_BW_A] * abs(ddelta) * azn1 * z
+                - pf[P_BW_B] * ddelta * azn1 * az)
+    return gam + pf[P_C_J] * ddelta, zdot

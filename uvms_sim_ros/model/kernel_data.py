@@ -1,0 +1,235 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Validated parameters -> the kernels' constant data (docs/MODEL.md §3, §5, §6, §7).
+
+:func:`build_kernel_params` turns :class:`~uvms_sim_ros.model.params.UVMSParams` into
+:class:`KernelArgs`: the flat ``pf`` / ``iw`` arrays (layout in
+:mod:`~uvms_sim_ros.model.kernel_layout`), the body inertias with added mass, the joint
+offsets and the hydrostatic points; :func:`initial_state` builds x(0). Set-up code in NumPy:
+it runs once per model, never in the loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+from uvms_sim_ros.model import kernels
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.kernel_layout import (
+    ARRAY_NAMES,
+    COUPLING_CODES,
+    FLOAT_NAMES,
+    FULL,
+    I_COUPLING,
+    I_E_IDENTITY,
+    I_N_RED,
+    INT_NAMES,
+    JOINT_CODES,
+    N_PF,
+    PF_OFFSET,
+)
+from uvms_sim_ros.model.params import UVMSParams
+from uvms_sim_ros.model.rotations import euler_to_quat, rot_y
+
+__all__ = ['Geometry', 'KernelArgs', 'build_kernel_params', 'geometry', 'initial_state',
+           'reduction_matrix', 'shift_inertia', 'spatial_inertia']
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def spatial_inertia(mass: float, com: np.ndarray, I_com: np.ndarray) -> np.ndarray:
+    """Rigid-body inertia at the frame origin, [angular; linear] order (Featherstone 2.63)."""
+    S = _skew(com)
+    out = np.zeros((6, 6))
+    out[:3, :3] = I_com + mass * S @ S.T
+    out[:3, 3:] = mass * S
+    out[3:, :3] = mass * S.T
+    out[3:, 3:] = mass * np.eye(3)
+    return out
+
+
+def shift_inertia(I_b: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Express a 6x6 inertia given at point b (same axes) at the origin: X^T I_b X."""
+    X = np.eye(6)
+    X[3:, :3] = -_skew(b)
+    return X.T @ I_b @ X
+
+
+# ---- parameters -> kernel data ----------------------------------------------------------
+
+@dataclass(frozen=True)
+class Geometry:
+    """Derived geometric and hydrostatic numbers (docs/MODEL.md §5, §7 derived table)."""
+
+    hull_volume: float       # m^3
+    weight: float            # W = m_v g, N
+    buoyancy: float          # hull B, N
+    hull_added_mass: tuple[float, ...]   # Fossen order X Y Z K M N (positive numbers)
+    link_volume: tuple[float, ...]
+
+
+def geometry(p: UVMSParams) -> Geometry:
+    """Volumes, weights and added masses (Antonelli's cylinder, eqs 24-25)."""
+    r = p.d_v / 2
+    V = math.pi * r * r * p.l_v
+    W = p.m_v * p.g
+    B = W if p.vehicle_buoyancy == 'trim' else p.rho * p.g * V
+    lat = p.rho * math.pi * r * r * p.l_v
+    rot = lat * p.l_v ** 2 / 12.0
+    ma = (p.added_mass_axial_factor * p.rho * V, lat, lat, 0.0, rot, rot)
+    vl = tuple(math.pi * (d / 2) ** 2 * ln for d, ln in zip(p.d_link, p.l_link, strict=True))
+    return Geometry(V, W, B, ma, vl)
+
+
+def _link_hydrostatics(p: UVMSParams) -> np.ndarray:
+    """(2, 2, 4): weight at the CG and buoyancy at the centroid per link, link coordinates."""
+    hs = np.zeros((2, 2, 4))
+    geo = geometry(p)
+    for n in range(2):
+        W = p.m_link[n] * p.g
+        B = W if p.link_buoyancy == 'neutral' else p.rho * p.g * geo.link_volume[n]
+        hs[n, 0] = [p.l_c[n], 0.0, 0.0, -W]
+        hs[n, 1] = [p.l_link[n] / 2, 0.0, 0.0, B]
+    return hs
+
+
+def _body_inertias(p: UVMSParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inertias of hull, links and rotors at their frame origins; hull added mass alone."""
+    geo = geometry(p)
+    inert = np.zeros((5, 6, 6))
+    o1 = np.array([p.s_u, p.s_v, p.s_w])
+    inert[0] = spatial_inertia(p.m_v, np.array(p.r_g), np.diag(p.J_G))
+    inert[0] += spatial_inertia(p.m_a[0], o1, np.zeros((3, 3)))
+    ma_hull = np.zeros((6, 6))
+    if p.hydrodynamics:
+        X, Y, Z, Kp, Mq, Nr = geo.hull_added_mass
+        ma_hull = np.diag([Kp, Mq, Nr, X, Y, Z])
+    inert[0] += ma_hull
+    for n in range(2):
+        rl = p.d_link[n] / 2
+        Ic = np.diag([p.m_link[n] * rl * rl / 2, p.I_link[n], p.I_link[n]])
+        inert[1 + n] = spatial_inertia(p.m_link[n], np.array([p.l_c[n], 0.0, 0.0]), Ic)
+        if p.hydrodynamics:
+            lat = p.rho * geo.link_volume[n]
+            rot = lat * p.l_link[n] ** 2 / 12.0
+            A_b = np.diag([0.0, rot, rot, p.added_mass_axial_factor * lat, lat, lat])
+            inert[1 + n] += shift_inertia(A_b, np.array([p.l_link[n] / 2, 0.0, 0.0]))
+    inert[1] += spatial_inertia(p.m_a[1], np.array([p.l_link[0], 0.0, 0.0]), np.zeros((3, 3)))
+    if p.rotor == 'full':
+        for n in range(2):
+            Ja = p.J_a[n]
+            Jt = p.J_t_ratio * Ja
+            inert[3 + n, :3, :3] = np.diag([Jt, Ja, Jt])
+    return inert, ma_hull, o1
+
+
+def reduction_matrix(p: UVMSParams) -> np.ndarray:
+    """Velocity reduction E (10, n_red), zeta = E zeta_red (docs/MODEL.md §4.1; §6 fixed_base)."""
+    cols = []
+    if p.coupling != 'fixed_base':
+        for k in range(6):
+            e = np.zeros(10)
+            e[k] = 1.0
+            cols.append(e)
+    for n in range(2):
+        e = np.zeros(10)
+        e[6 + n] = 1.0
+        if p.joint == 'rigid':
+            e[8 + n] = p.N
+        cols.append(e)
+    if p.joint != 'rigid':
+        for n in range(2):
+            e = np.zeros(10)
+            e[8 + n] = 1.0
+            cols.append(e)
+    return np.ascontiguousarray(np.array(cols).T)
+
+
+class KernelArgs(NamedTuple):
+    """The constant arrays every kernel takes first (see kernels.py for their layout)."""
+
+    pf: np.ndarray      # float parameters, kernels.P_* indices
+    iw: np.ndarray      # integer switches, kernels.I_* indices
+    inert: np.ndarray   # (2, 5, 6, 6): [0] inertia at each body origin, [1] the same for the
+    #                     velocity-product term (hull without C_A when it is switched off)
+    jr: np.ndarray      # (5, 3) body origins in parent coordinates
+    hs: np.ndarray      # (n, 4) hull hydrostatic point forces: x, y, z (body), F_up (N)
+    hsl: np.ndarray     # (4, 4) the same per link, link coordinates: rows 2n, 2n + 1 link n
+
+
+def build_kernel_params(p: UVMSParams) -> KernelArgs:
+    """Turn validated parameters into the kernels' constant data."""
+    geo = geometry(p)
+    inert1, ma_hull, o1 = _body_inertias(p)
+    inert = np.stack((inert1, inert1))
+    if not p.hull_added_mass_coriolis:
+        inert[1, 0] -= ma_hull
+    jr = np.zeros((5, 3))
+    jr[1] = o1
+    jr[2] = [p.l_link[0], 0.0, 0.0]
+    jr[3] = o1
+    jr[4] = [p.l_link[0], 0.0, 0.0]
+    hs_rows = [[*p.r_g, -geo.weight], [*p.r_b, geo.buoyancy]]
+    hsl3 = _link_hydrostatics(p)
+    hsl = np.ascontiguousarray(hsl3.reshape(4, 4))
+    E = reduction_matrix(p)  # the kernels write its structure out (rhs_into); they take n_red
+    ints = {
+        'coupling': COUPLING_CODES[p.coupling], 'joint': JOINT_CODES[p.joint],
+        'rotor_full': int(p.rotor == 'full'), 'gear_paper': int(p.gear == 'paper'),
+        'hydro': int(p.hydrodynamics), 'drag': int(p.quadratic_drag and p.hydrodynamics),
+        'viv_hull': int(p.viv_hull), 'viv_links': int(p.viv_links),
+        'viv_paper': int(p.viv_formula == 'paper'), 'friction': int(p.friction),
+        'bw_abs': int(p.bw_variant == 'paper_abs'), 'n_red': E.shape[1],
+        'e_identity': int(E.shape[1] == 10)}
+    iw = np.array([ints[n] for n in INT_NAMES], dtype=np.int64)
+    values = dict(p.to_dict())
+    values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
+                  J_spong=p.J_a if p.rotor == 'spong' else (0.0, 0.0))
+    pf = np.zeros(N_PF)
+    for name in FLOAT_NAMES:
+        pf[PF_OFFSET[name]] = values[name]
+    for name, n in ARRAY_NAMES:
+        pf[PF_OFFSET[name]:PF_OFFSET[name] + n] = values[name]
+    if p.coupling not in ('none', 'km'):
+        return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl)
+    # decoupled modes (docs/MODEL.md §6): vehicle block = hull + arm payload frozen at alpha(0);
+    # the kernels use inert[:, 0] as that block, so compute it with the coupled model
+    iw_full = iw.copy()
+    iw_full[I_COUPLING] = FULL
+    iw_full[I_N_RED] = 10
+    iw_full[I_E_IDENTITY] = 1
+    x0 = initial_state(p)
+    M = np.zeros((10, 10))
+    kernels.rhs_eval(pf, iw_full, inert, jr, np.array(hs_rows), hsl, 0.0, x0, np.zeros(L.NU_INPUT),
+                     np.zeros(L.NX), M, np.zeros(12), np.empty(kernels.N_WORK))
+    perm = [3, 4, 5, 0, 1, 2]
+    mv0 = M[:6, :6][np.ix_(perm, perm)]
+    inert[0, 0] = mv0
+    inert[1, 0] = mv0 - (0.0 if p.hull_added_mass_coriolis else ma_hull)
+    # frozen payload hydrostatics in hull coordinates
+    for n, gamma in enumerate((p.alpha0[0], p.alpha0[0] + p.alpha0[1])):
+        origin = o1 if n == 0 else o1 + p.l_link[0] * rot_y(p.alpha0[0])[:, 0]
+        Rn = rot_y(gamma)
+        for k in range(2):
+            pt = origin + Rn @ hsl3[n, k, :3]
+            hs_rows.append([*pt, hsl3[n, k, 3]])
+    return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl)
+
+
+def initial_state(p: UVMSParams) -> np.ndarray:
+    """x(0): docs/MODEL.md §7 (eta = (p0, euler0, alpha0, N alpha0), zeta = 0, z_h = 0)."""
+    x = np.zeros(L.NX)
+    if p.coupling != 'fixed_base':
+        x[L.P] = p.position0
+        x[L.Q] = euler_to_quat(*p.euler0)
+    else:
+        x[L.Q] = (1.0, 0.0, 0.0, 0.0)
+    x[L.ALPHA] = p.alpha0
+    x[L.BETA] = np.array(p.alpha0) * p.N
+    x[L.PHASE] = p.viv_phase0
+    return x

@@ -1,0 +1,96 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Layout of the kernels' constant arrays: switch codes, ``iw`` and ``pf`` offsets, body indices.
+
+The kernels take the model parameters as two flat arrays built by
+:func:`uvms_sim_ros.model.kernel_data.build_kernel_params`: ``iw`` (integer switches) and
+``pf`` (floats, SI units). Their offsets are derived here from the name lists
+:data:`INT_NAMES`, :data:`FLOAT_NAMES` and :data:`ARRAY_NAMES`, never numbered by hand; the
+float names are the model parameter names of :mod:`uvms_sim_ros.model.params` (a test checks
+they exist there), plus three derived values (``alpha1_0``, ``theta_0``, ``J_spong``).
+The ``I_*`` and ``P_*`` module constants are plain ints, which numba folds into the code.
+"""
+
+from __future__ import annotations
+
+__all__ = ['ARRAY_NAMES', 'DERIVED_FLOATS', 'FLOAT_NAMES', 'INT_NAMES', 'N_IW', 'N_PF',
+           'PF_OFFSET']
+
+# ---- switch codes ---------------------------------------------------------------------
+FIXED_BASE, NONE, KM, FULL = 0, 1, 2, 3
+COUPLING_CODES = {'fixed_base': FIXED_BASE, 'none': NONE, 'km': KM, 'full': FULL}
+RIGID, TORSIONAL, HYSTERETIC = 0, 1, 2
+JOINT_CODES = {'rigid': RIGID, 'torsional': TORSIONAL, 'hysteretic': HYSTERETIC}
+
+# ---- body tree (docs/MODEL.md §3.1): indices into the (2, 5, 6, 6) ``inert`` array --------
+#: 0 hull (floating base), 1 link 1, 2 link 2, 3 rotor 1, 4 rotor 2
+HULL, LINK1, LINK2, ROTOR1, ROTOR2 = 0, 1, 2, 3, 4
+#: inert[IA] is each body's inertia at its origin, inert[IB] the one of its velocity products
+IA, IB = 0, 1
+
+# ---- integer switches: index into ``iw`` -------------------------------------------------
+INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', 'viv_hull',
+             'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity')
+(I_COUPLING, I_JOINT, I_ROTOR_FULL, I_GEAR_PAPER, I_HYDRO, I_DRAG, I_VIV_HULL, I_VIV_LINKS,
+ I_VIV_PAPER, I_FRICTION, I_BW_ABS, I_N_RED, I_E_IDENTITY) = range(len(INT_NAMES))
+N_IW = len(INT_NAMES)
+
+# ---- float parameters: offsets into ``pf`` ----------------------------------------------
+#: scalar model parameters (names of params.PARAM_SCHEMA), then derived scalars
+FLOAT_NAMES = ('rho', 'l_v', 'd_v', 'C_d', 'C_d_axial', 'C_l', 'St', 'viv_phase0', 'N', 'k_l',
+               'c_j', 'bw_A', 'bw_a', 'bw_b', 'bw_n', 'bw_sigma', 'bw_kappa', 'F_C', 'F_S',
+               'v_s', 'mu_s', 'lambda_f', 'k_m', 'alpha1_0', 'theta_0')
+#: (name, length) of the array parameters, then the derived ``J_spong`` (Spong rotor inertias)
+ARRAY_NAMES = (('hull_damping', 6), ('l_link', 2), ('d_link', 2), ('c_alpha', 2),
+               ('c_beta', 2), ('J_spong', 2))
+#: names in FLOAT_NAMES / ARRAY_NAMES that are derived, not model parameters
+DERIVED_FLOATS = ('alpha1_0', 'theta_0', 'J_spong')
+
+
+def _offsets() -> dict[str, int]:
+    out: dict[str, int] = {}
+    k = 0
+    for name in FLOAT_NAMES:
+        out[name] = k
+        k += 1
+    for name, n in ARRAY_NAMES:
+        out[name] = k
+        k += n
+    return out
+
+
+#: name -> first offset in ``pf``
+PF_OFFSET = _offsets()
+N_PF = sum(1 for _ in FLOAT_NAMES) + sum(n for _, n in ARRAY_NAMES)
+
+P_RHO = PF_OFFSET['rho']
+P_L_V = PF_OFFSET['l_v']
+P_D_V = PF_OFFSET['d_v']
+P_C_D = PF_OFFSET['C_d']
+P_C_D_AXIAL = PF_OFFSET['C_d_axial']
+P_C_L = PF_OFFSET['C_l']
+P_ST = PF_OFFSET['St']
+P_VIV_PHASE0 = PF_OFFSET['viv_phase0']
+P_N = PF_OFFSET['N']
+P_K_L = PF_OFFSET['k_l']
+P_C_J = PF_OFFSET['c_j']
+P_BW_AMP = PF_OFFSET['bw_A']
+P_BW_A = PF_OFFSET['bw_a']
+P_BW_B = PF_OFFSET['bw_b']
+P_BW_N = PF_OFFSET['bw_n']
+P_BW_SIGMA = PF_OFFSET['bw_sigma']
+P_BW_KAPPA = PF_OFFSET['bw_kappa']
+P_F_C = PF_OFFSET['F_C']
+P_F_S = PF_OFFSET['F_S']
+P_V_S = PF_OFFSET['v_s']
+P_MU_S = PF_OFFSET['mu_s']
+P_LAMBDA_F = PF_OFFSET['lambda_f']
+P_K_M = PF_OFFSET['k_m']
+P_ALPHA1_0 = PF_OFFSET['alpha1_0']
+P_THETA_0 = PF_OFFSET['theta_0']
+P_HULL_DAMPING = PF_OFFSET['hull_damping']
+P_L_LINK = PF_OFFSET['l_link']
+P_D_LINK = PF_OFFSET['d_link']
+P_C_ALPHA = PF_OFFSET['c_alpha']
+P_C_BETA = PF_OFFSET['c_beta']
+P_J_SPONG = PF_OFFSET['J_spong']

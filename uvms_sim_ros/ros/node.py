@@ -1,0 +1,314 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The real-time UVMS simulation node (console script ``uvms_sim``; docs/ROS_INTERFACE.md).
+
+A thin ROS adapter around the ROS-free core in :mod:`uvms_sim_ros.sim`:
+
+* parameters: ``model.*`` and ``node.*`` declared from their schemas
+  (:mod:`uvms_sim_ros.ros.parameters`), live changes handed to the loop and the intake;
+* commands: each ``cmd/*`` message is recorded as received and its values handed to the
+  :class:`~uvms_sim_ros.sim.commands.CommandIntake` (validation, pending input);
+* the loop: :class:`~uvms_sim_ros.sim.loop.SimulationLoop` runs in its own thread and gives
+  back the serialized outputs, which go to the publishers as they are (a serialized publish);
+* services ``~/reset``, ``~/pause``, ``~/step`` and the status ``~/status``.
+
+Threads: the rclpy executor (main thread) runs the command subscriptions, the services and the
+parameter callbacks; the loop thread runs the ticks.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import SetBool, Trigger
+from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.ros.messages import current_values, motor_values, wrench_values
+from uvms_sim_ros.ros.parameters import (
+    check_live_parameter,
+    declare_all,
+    read_model_params,
+    read_node_config,
+)
+from uvms_sim_ros.sim.commands import LIMIT_NAMES
+from uvms_sim_ros.sim.config import load_node_defaults
+from uvms_sim_ros.sim.loop import SimulationLoop
+from uvms_sim_ros.sim.recording import NodeRecording
+from uvms_sim_ros.sim.status import StatusReport
+from uvms_sim_ros.wire import topics as tp
+
+__all__ = ['UVMSSimNode', 'main']
+
+USAGE = """\
+usage: uvms_sim [-h] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] [-r FROM:=TO ...]]
+
+The real-time UVMS simulator node: integrates the model (docs/MODEL.md), subscribes to
+cmd/wrench, cmd/motor_torque and cmd/current, publishes joint_states, odom,
+end_effector/pose, /clock and ~/status, serves ~/reset, ~/pause and ~/step, and records a
+rosbag2 bag when node.record_path is set. Runs until Ctrl-C, SIGTERM or node.duration.
+
+ROS arguments (after --ros-args):
+  -p node.real_time_factor:=0        set one parameter (model.* or node.*)
+  --params-file FILE                 a ROS 2 parameter file (template: the installed
+                                     share/uvms_sim_ros/msg_configs/uvms_sim.params.yaml)
+  -r __ns:=/uvms1                    run in a namespace (relative topics follow it)
+  -r /clock:=/uvms1/clock            remap the absolute /clock of a second simulator
+
+Every parameter, with unit, range and default: docs/PARAMETERS.md; topics, services and
+~/status: docs/ROS_INTERFACE.md. Example:
+  uvms_sim --ros-args -p node.demo:=true -p node.record_path:=out/run1
+Exit status: 0 clean stop, 1 the loop failed, 2 invalid configuration."""
+
+_LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN,
+           'error': DiagnosticStatus.ERROR}
+#: message class of each output topic, in the loop's OUTPUT_ORDER
+_OUTPUT_TYPES = {tp.CLOCK.name: Clock, tp.JOINT_STATES.name: JointState, tp.ODOM.name: Odometry,
+                 tp.EE_POSE.name: PoseStamped}
+
+
+class UVMSSimNode(Node):
+    """The simulator node; see the module docstring and docs/ROS_INTERFACE.md.
+
+    Construct, then :meth:`start` the loop; :meth:`stop` (also called by :meth:`destroy_node`)
+    ends it and finalizes the bag. Raises ConfigError for invalid parameters (the message
+    names the parameter, the value and what is expected). ``loop`` is the running
+    :class:`~uvms_sim_ros.sim.loop.SimulationLoop` (state, input, statistics).
+    """
+
+    def __init__(self, node_name: str = 'uvms_sim', **kwargs: Any) -> None:
+        """Declare the parameters, build the model, the loop and the ROS interface."""
+        super().__init__(node_name, **kwargs)
+        self._stopped = True  # nothing to stop until the set-up is complete
+        self.recording: NodeRecording | None = None
+        try:
+            self._setup()
+        except BaseException:
+            if self.recording is not None:
+                self.recording.close()
+            super().destroy_node()
+            raise
+        self._stopped = False
+
+    def _setup(self) -> None:
+        declare_all(self, load_params(), load_node_defaults())
+        self.params = read_model_params(self)
+        self.cfg = cfg = read_node_config(self)
+        qos = QoSProfile(depth=10)
+        self._outputs = tuple(self.create_publisher(_OUTPUT_TYPES[name], name, qos)
+                              for name in _OUTPUT_TYPES)
+        self._pub_status = self.create_publisher(DiagnosticStatus, '~/status', qos)
+        self.loop = loop = SimulationLoop(UVMSModel(self.params), cfg, self._log,
+                                          self._publish_outputs, None, self._publish_status)
+        if cfg.record_path:
+            info = NodeRecording.run_info(self.params.to_dict(), loop.x0, loop.dt,
+                                          loop.n_steps, self.get_namespace(), cfg.to_dict(),
+                                          self.get_name())
+            self.recording = NodeRecording(cfg.record_path, cfg.record_storage,
+                                           self.get_namespace(), info, self._log)
+            loop.recording = self.recording
+        intake = loop.intake
+        self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, qos)
+        self.create_subscription(Float64MultiArray, tp.CMD_MOTOR_TORQUE.name, self._on_motor,
+                                 qos)
+        self.create_subscription(Vector3Stamped, tp.CMD_CURRENT.name, self._on_current, qos)
+        self._intake = intake
+        self.create_service(Trigger, '~/reset', self._srv_reset)
+        self.create_service(SetBool, '~/pause', self._srv_pause)
+        self.create_service(Trigger, '~/step', self._srv_step)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+        self.get_logger().info(
+            f'UVMS simulation ready: dt = {loop.dt * 1e3:g} ms, control period '
+            f'{loop.period * 1e3:g} ms ({loop.n_steps} steps), real_time_factor {loop.rtf:g}, '
+            f'coupling {self.params.coupling}, joint {self.params.joint}'
+            + (f', demo {loop.demo!r}' if loop.demo else '')
+            + (f', recording to {cfg.record_path} ({cfg.record_storage})'
+               if cfg.record_path else ''))
+
+    # ------------------------------------------------------------------ life cycle
+    def start(self) -> None:
+        """Publish the initial state and start the loop thread."""
+        self.loop.start()
+
+    def stop(self) -> None:
+        """Stop the loop and finalize the bag (idempotent)."""
+        if self._stopped:
+            return
+        self._stopped = True
+        self.loop.stop()
+        if self.recording is not None:
+            self.recording.close()
+
+    def destroy_node(self) -> None:
+        """Stop the loop, then destroy the node."""
+        self.stop()
+        super().destroy_node()
+
+    @property
+    def sim_time(self) -> float:
+        """Return the current simulation time t = k dt (s)."""
+        return self.loop.sim_time
+
+    def _log(self, level: str, text: str) -> None:
+        """Log through rclpy, or to stderr once the context is shut down (no rosout)."""
+        if rclpy.ok(context=self.context):
+            getattr(self.get_logger(), level)(text)
+        else:
+            print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr)
+
+    # ------------------------------------------------------------------ outputs
+    def _publish_outputs(self, data: Any) -> None:
+        """Publish the loop's serialized outputs (a topic nobody subscribes to costs a count)."""
+        try:
+            for pub, cdr in zip(self._outputs, data):
+                if pub.get_subscription_count():
+                    pub.publish(cdr)
+        except Exception:  # noqa: BLE001 - the context was shut down under the loop
+            if rclpy.ok(context=self.context):
+                raise
+
+    def _publish_status(self, report: StatusReport) -> None:
+        msg = DiagnosticStatus(level=_LEVELS[report.level], name=self.get_fully_qualified_name(),
+                               message=report.message, hardware_id='uvms_sim',
+                               values=[KeyValue(key=k, value=v)
+                                       for k, v in report.values.items()])
+        try:
+            self._pub_status.publish(msg)
+        except Exception:  # noqa: BLE001 - context already shut down
+            if rclpy.ok(context=self.context):
+                raise
+
+    # ------------------------------------------------------------------ commands
+    def _record(self, topic: str, msg: Any) -> None:
+        if self.recording is not None and self.recording.active:
+            self.recording.write(topic, serialize_message(msg), self.loop.t_ns())
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        self._record(tp.CMD_WRENCH.name, msg)
+        self._intake.submit_wrench(*wrench_values(msg))
+
+    def _on_motor(self, msg: Float64MultiArray) -> None:
+        self._record(tp.CMD_MOTOR_TORQUE.name, msg)
+        self._intake.submit_motor(motor_values(msg))
+
+    def _on_current(self, msg: Vector3Stamped) -> None:
+        self._record(tp.CMD_CURRENT.name, msg)
+        self._intake.submit_current(*current_values(msg))
+
+    # ------------------------------------------------------------------ services
+    def _srv_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
+        response.success = True
+        response.message = self.loop.reset()
+        self.get_logger().info(response.message)
+        return response
+
+    def _srv_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
+        response.success = True
+        response.message = self.loop.set_paused(bool(request.data))
+        return response
+
+    def _srv_step(self, request: Trigger.Request, response: Trigger.Response) -> Any:
+        response.success, response.message = self.loop.step_once()
+        return response
+
+    # ------------------------------------------------------------------ parameters
+    def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
+        for p in params:
+            reason = check_live_parameter(p.name, p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, params: list[Any]) -> None:
+        loop = self.loop
+        for p in params:
+            name = p.name
+            if name == 'node.real_time_factor':
+                loop.rtf = float(p.value)
+                loop.wake()
+            elif name == 'node.command_timeout':
+                loop.timeout = float(p.value)
+            elif name.startswith('node.') and name[len('node.'):] in LIMIT_NAMES:
+                loop.intake.set_limit(name[len('node.'):], float(p.value))
+            elif name == 'model.current':
+                loop.intake.set_param_current(np.array([float(v) for v in p.value]))
+
+
+def _make_executor() -> Any:
+    """Return rclpy's EventsExecutor (C++, far less overhead per callback) when it exists.
+
+    ``UVMS_SIM_EXECUTOR=single`` forces the SingleThreadedExecutor.
+    """
+    if os.environ.get('UVMS_SIM_EXECUTOR', 'events') != 'single':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return SingleThreadedExecutor()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
+    argv = sys.argv[1:] if args is None else list(args)
+    if '-h' in argv[:1] or '--help' in argv[:1]:
+        print(USAGE)
+        return 0
+    # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a
+    # busy holder (the bag writer, a burst of callbacks) to let go: keep that short.
+    sys.setswitchinterval(float(os.environ.get('UVMS_SIM_SWITCH_INTERVAL', '0.0005')))
+    rclpy.init(args=args)
+    try:
+        node = UVMSSimNode()
+    except ConfigError as exc:
+        print(f'uvms_sim: invalid configuration: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rclpy.try_shutdown()
+        return 0
+    executor = _make_executor()
+    executor.add_node(node)
+    node.loop.process_wide_priority = True
+    if isinstance(executor, SingleThreadedExecutor):
+        # no timeout below: the executor thread wakes only for work (commands, services,
+        # parameters, this guard), so it rarely competes with the loop for the GIL
+        guard = node.create_guard_condition(lambda: None)
+        node.loop.on_finished.append(guard.trigger)
+        timeout = None
+    else:
+        timeout = 0.5  # the EventsExecutor (C++) has no guard conditions; a cheap wake-up
+    try:
+        node.start()
+        while rclpy.ok() and not node.loop.finished.is_set():
+            executor.spin_once(timeout_sec=timeout)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: BLE001 - RCLError when a signal shut the context down mid-call
+        if rclpy.ok():
+            raise
+    finally:
+        node.stop()
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 1 if node.loop.failed is not None else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
