@@ -36,6 +36,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         *tree_data_files('msg_configs', os.path.join('share', package_name)),
+        # the model document and the other pages that code, messages and --help cite
+        *tree_data_files('docs', os.path.join('share', package_name)),
+        ('share/' + package_name, ['README.md', 'LICENSE']),
     ],
     python_requires='>=3.10',
     install_requires=[

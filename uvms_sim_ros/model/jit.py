@@ -60,8 +60,8 @@ Mat3 = tuple[float, float, float, float, float, float, float, float, float]
 INDEX = tuple(np.intp(k) for k in range(34))
 
 #: the modules whose compiled code ends up inside the kernels' entry points
-KERNEL_SOURCES = ('jit.py', 'layout.py', 'kernel_layout.py', 'rotations.py', 'spatial.py',
-                  'forces.py', 'linalg.py', 'solve8_generated.py', 'kernels.py')
+KERNEL_SOURCES = ('jit.py', 'layout.py', 'params.py', 'kernel_layout.py', 'rotations.py',
+                  'spatial.py', 'forces.py', 'linalg.py', 'solve8_generated.py', 'kernels.py')
 _STAMP = 'uvms_sim_ros.kernel_sources.sha256'
 
 

@@ -19,9 +19,7 @@ import numpy as np
 from uvms_sim_ros.model import kernels
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.kernel_layout import (
-    ARRAY_NAMES,
     COUPLING_CODES,
-    FLOAT_NAMES,
     FULL,
     I_COUPLING,
     I_E_IDENTITY,
@@ -29,6 +27,7 @@ from uvms_sim_ros.model.kernel_layout import (
     INT_NAMES,
     JOINT_CODES,
     N_PF,
+    PF_LAYOUT,
     PF_OFFSET,
 )
 from uvms_sim_ros.model.params import UVMSParams
@@ -191,9 +190,7 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
                   J_spong=p.J_a if p.rotor == 'spong' else (0.0, 0.0))
     pf = np.zeros(N_PF)
-    for name in FLOAT_NAMES:
-        pf[PF_OFFSET[name]] = values[name]
-    for name, n in ARRAY_NAMES:
+    for name, n in PF_LAYOUT:
         pf[PF_OFFSET[name]:PF_OFFSET[name] + n] = values[name]
     if p.coupling not in ('none', 'km'):
         return KernelArgs(pf, iw, inert, jr, np.array(hs_rows), hsl)

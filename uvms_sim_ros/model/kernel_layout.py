@@ -4,17 +4,17 @@
 
 The kernels take the model parameters as two flat arrays built by
 :func:`uvms_sim_ros.model.kernel_data.build_kernel_params`: ``iw`` (integer switches) and
-``pf`` (floats, SI units). Their offsets are derived here from the name lists
-:data:`INT_NAMES`, :data:`FLOAT_NAMES` and :data:`ARRAY_NAMES`, never numbered by hand; the
-float names are the model parameter names of :mod:`uvms_sim_ros.model.params` (a test checks
-they exist there), plus three derived values (``alpha1_0``, ``theta_0``, ``J_spong``).
-The ``I_*`` and ``P_*`` module constants are plain ints, which numba folds into the code.
+``pf`` (floats, SI units). ``pf`` holds every number of the parameter schema
+(:data:`uvms_sim_ros.model.params.PARAM_SCHEMA`) in schema order, then the derived values
+:data:`DERIVED`; its offsets are computed from the schema, never numbered by hand. The
+``I_*`` and ``P_*`` module constants are plain ints, which numba folds into the code.
 """
 
 from __future__ import annotations
 
-__all__ = ['ARRAY_NAMES', 'DERIVED_FLOATS', 'FLOAT_NAMES', 'INT_NAMES', 'N_IW', 'N_PF',
-           'PF_OFFSET']
+from uvms_sim_ros.model.params import PARAM_SCHEMA
+
+__all__ = ['DERIVED', 'INT_NAMES', 'N_IW', 'N_PF', 'PF_LAYOUT', 'PF_OFFSET']
 
 # ---- switch codes ---------------------------------------------------------------------
 FIXED_BASE, NONE, KM, FULL = 0, 1, 2, 3
@@ -36,24 +36,18 @@ INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', '
 N_IW = len(INT_NAMES)
 
 # ---- float parameters: offsets into ``pf`` ----------------------------------------------
-#: scalar model parameters (names of params.PARAM_SCHEMA), then derived scalars
-FLOAT_NAMES = ('rho', 'l_v', 'd_v', 'C_d', 'C_d_axial', 'C_l', 'St', 'viv_phase0', 'N', 'k_l',
-               'c_j', 'bw_A', 'bw_a', 'bw_b', 'bw_n', 'bw_sigma', 'bw_kappa', 'F_C', 'F_S',
-               'v_s', 'mu_s', 'lambda_f', 'k_m', 'alpha1_0', 'theta_0')
-#: (name, length) of the array parameters, then the derived ``J_spong`` (Spong rotor inertias)
-ARRAY_NAMES = (('hull_damping', 6), ('l_link', 2), ('d_link', 2), ('c_alpha', 2),
-               ('c_beta', 2), ('J_spong', 2))
-#: names in FLOAT_NAMES / ARRAY_NAMES that are derived, not model parameters
-DERIVED_FLOATS = ('alpha1_0', 'theta_0', 'J_spong')
+#: derived numbers after the parameters: (name, length); alpha1(0) and theta(0) of the km
+#: spring, the Spong rotor inertias (J_a, or zeros with 'full' rotors)
+DERIVED = (('alpha1_0', 1), ('theta_0', 1), ('J_spong', 2))
+#: (name, length) of every entry of ``pf``, in order
+PF_LAYOUT = tuple((s.name, 1 if s.kind == 'float' else s.length) for s in PARAM_SCHEMA
+                  if s.kind in ('float', 'float_array')) + DERIVED
 
 
 def _offsets() -> dict[str, int]:
     out: dict[str, int] = {}
     k = 0
-    for name in FLOAT_NAMES:
-        out[name] = k
-        k += 1
-    for name, n in ARRAY_NAMES:
+    for name, n in PF_LAYOUT:
         out[name] = k
         k += n
     return out
@@ -61,7 +55,7 @@ def _offsets() -> dict[str, int]:
 
 #: name -> first offset in ``pf``
 PF_OFFSET = _offsets()
-N_PF = sum(1 for _ in FLOAT_NAMES) + sum(n for _, n in ARRAY_NAMES)
+N_PF = sum(n for _, n in PF_LAYOUT)
 
 P_RHO = PF_OFFSET['rho']
 P_L_V = PF_OFFSET['l_v']

@@ -110,7 +110,7 @@ from uvms_sim_ros.model.layout import (
     X_ZH,
 )
 from uvms_sim_ros.model.linalg import cholesky_solve, solve_spd
-from uvms_sim_ros.model.rotations import quat_xyzw_from_rot, rot9
+from uvms_sim_ros.model.rotations import euler_zyx, quat_xyzw_from_rot, rot9
 from uvms_sim_ros.model.solve8_generated import solve8
 from uvms_sim_ros.model.spatial import (
     add,
@@ -286,8 +286,7 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
             Q7, Q9, zd2, tau2 = qa, qb, zd, tau
     Qq = Qr = 0.0
     if coupling == KM:
-        theta = -math.asin(min(1.0, max(-1.0, R20)))
-        phi = math.atan2(R21, R22)
+        phi, theta, _ = euler_zyx(0.0, 0.0, R20, R21, R22)
         eps = (x[X_ALPHA] - pf[P_ALPHA1_0]) - (theta - pf[P_THETA_0])
         Qq = pf[P_K_M] * eps * math.cos(phi)
         Qr = -pf[P_K_M] * eps * math.sin(phi)
@@ -615,9 +614,7 @@ def output_row(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray
     row[O_POS + 1] = x[X_POS + 1]
     row[O_POS + 2] = x[X_POS + 2]
     quat_xyzw_from_rot(R00, R01, R02, R10, R11, R12, R20, R21, R22, row, _INDEX[4])
-    row[O_EULER] = math.atan2(R21, R22)
-    row[O_EULER + 1] = -math.asin(min(1.0, max(-1.0, R20)))
-    row[O_EULER + 2] = math.atan2(R10, R00)
+    row[O_EULER], row[O_EULER + 1], row[O_EULER + 2] = euler_zyx(R00, R10, R20, R21, R22)
     for k in range(6):
         row[O_TWIST + k] = x[X_NU + k]
     row[O_ALPHA] = x[X_ALPHA]

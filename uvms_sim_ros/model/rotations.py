@@ -7,7 +7,7 @@ R_x(phi) (ZYX Euler angles, paper eq 5). The model state stores its quaternion s
 (w, x, y, z); ROS messages and the output rows store it scalar last (x, y, z, w), as
 geometry_msgs/Quaternion does. Functions say which order they take.
 
-Compiled (numba, for the kernels): :func:`rot9`, :func:`quat_xyzw_from_rot`.
+Compiled (numba, for the kernels): :func:`rot9`, :func:`euler_zyx`, :func:`quat_xyzw_from_rot`.
 NumPy (set-up, outputs, bag tools, plots): :func:`rot_y`, :func:`euler_to_quat`,
 :func:`quat_to_rot`, :func:`rot_to_euler`, :func:`quat_xyzw_to_euler`,
 :func:`quat_xyzw_to_rot`, :func:`quat_continuous`, :func:`rotation_angle`.
@@ -20,7 +20,7 @@ import math
 import numpy as np
 from uvms_sim_ros.model.jit import jit
 
-__all__ = ['euler_to_quat', 'quat_continuous', 'quat_to_rot', 'quat_xyzw_from_rot',
+__all__ = ['euler_to_quat', 'euler_zyx', 'quat_continuous', 'quat_to_rot', 'quat_xyzw_from_rot',
            'quat_xyzw_to_euler', 'quat_xyzw_to_rot', 'rot9', 'rot_to_euler', 'rot_y',
            'rotation_angle']
 
@@ -31,6 +31,17 @@ def rot9(w: float, x: float, y: float, z: float) -> tuple[float, ...]:
     return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
             2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@jit
+def euler_zyx(R00: float, R10: float, R20: float, R21: float,
+              R22: float) -> tuple[float, float, float]:
+    """(phi, theta, psi) of R = R_z(psi) R_y(theta) R_x(phi), from five entries of R.
+
+    theta = -asin R31 (clipped to [-1, 1]), phi = atan2(R32, R33), psi = atan2(R21, R11).
+    """
+    theta = -math.asin(min(1.0, max(-1.0, R20)))
+    return math.atan2(R21, R22), theta, math.atan2(R10, R00)
 
 
 @jit
@@ -79,9 +90,9 @@ def quat_to_rot(q: np.ndarray) -> np.ndarray:
 
 
 def rot_to_euler(R: np.ndarray) -> np.ndarray:
-    """(phi, theta, psi) with theta = -asin R31, phi = atan2(R32, R33), psi = atan2(R21, R11)."""
-    theta = -math.asin(max(-1.0, min(1.0, R[2, 0])))
-    return np.array([math.atan2(R[2, 1], R[2, 2]), theta, math.atan2(R[1, 0], R[0, 0])])
+    """(phi, theta, psi) of a rotation matrix R (3, 3): :func:`euler_zyx`."""
+    return np.array(euler_zyx(float(R[0, 0]), float(R[1, 0]), float(R[2, 0]), float(R[2, 1]),
+                              float(R[2, 2])))
 
 
 def quat_xyzw_to_euler(q: np.ndarray) -> np.ndarray:

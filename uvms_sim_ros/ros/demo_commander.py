@@ -27,7 +27,25 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 from uvms_sim_ros.sim.demo import demo_command, demo_duration, DEMOS
 
-__all__ = ['DemoCommander', 'main']
+__all__ = ['DemoCommander', 'USAGE', 'main']
+
+USAGE = """\
+usage: uvms_demo_commander [-h] [--ros-args [-p NAME:=VALUE ...] [-r __ns:=/NS]]
+
+Publishes the built-in demo command sequence (10 s: surge force, motor torques, a side
+current) on cmd/wrench, cmd/motor_torque and cmd/current of a running uvms_sim, then zero
+commands, and exits 0. It waits until a simulator subscribes (exit 1 after wait_for_sim s).
+
+Parameters (after --ros-args, -p NAME:=VALUE):
+  demo          demo profile name (default 'default')
+  rate          publishing rate, Hz, in (0, 1000] (default 20.0)
+  frame_prefix  as the simulator's node.frame_prefix (default '')
+  wait_for_sim  wall time to wait for a simulator, s (default 20.0)
+  use_sim_time  true: follow the simulator's /clock (at real_time_factor != 1)
+Example, a simulator in namespace /uvms:
+  uvms_demo_commander --ros-args -r __ns:=/uvms
+The simulator's topics and parameters: docs/ROS_INTERFACE.md, docs/PARAMETERS.md.
+Exit status: 0 done, 1 no simulator, 2 invalid parameter."""
 
 
 class DemoCommander(Node):
@@ -105,6 +123,10 @@ class DemoCommander(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_demo_commander``."""
+    argv = sys.argv[1:] if args is None else list(args)
+    if argv[:1] in (['-h'], ['--help']):
+        print(USAGE)
+        return 0
     rclpy.init(args=args)
     node = None
     rc = 0

@@ -266,7 +266,7 @@ def _make_executor() -> Any:
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
     argv = sys.argv[1:] if args is None else list(args)
-    if '-h' in argv[:1] or '--help' in argv[:1]:
+    if argv[:1] in (['-h'], ['--help']):
         print(USAGE)
         return 0
     # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a

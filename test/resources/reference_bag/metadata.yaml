@@ -26,9 +26,9 @@ rosbag2_bagfile_information:
       0.0]\n  euler0: [0.0, 0.0, 0.0]\n  alpha0: [1.5707963267948966, 0.0]\n  dt:
       0.0005\nextra:\n  node: {publish_rate: 100.0, real_time_factor: 1.0, command_timeout:
       0.5, frame_prefix: '',\n    world_frame: world, base_frame: base_link, ee_frame:
-      end_effector, record_path: /work/main/test/resources/reference_bag,\n    record_storage:
-      mcap, demo: '', duration: 3.0, status_rate: 1.0, max_force: 1000.0,\n    max_torque:
-      500.0, max_motor_torque: 10.0, max_current: 5.0}\n  node_name: uvms_sim\n"
+      end_effector, record_path: reference_bag,\n    record_storage: mcap, demo: '',
+      duration: 3.0, status_rate: 1.0, max_force: 1000.0,\n    max_torque: 500.0,
+      max_motor_torque: 10.0, max_current: 5.0}\n  node_name: uvms_sim\n"
   duration:
     nanoseconds: 3000000000
   files:
