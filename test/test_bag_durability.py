@@ -30,6 +30,7 @@ rec = BagRecorder(sys.argv[1], sys.argv[2], namespace='/uvms')
 close_on_signals(rec)
 print('ready', flush=True)
 n = 0
+said = False
 try:
     while True:
         t_ns = time.time_ns()
@@ -38,6 +39,9 @@ try:
         n += 1
         if n == 300:
             print('running', flush=True)
+            flushes_at_300 = rec.flushes
+        if n > 300 and rec.flushes >= flushes_at_300 + 2 and not said:
+            said = print('flushed twice after 300 messages', flush=True) or True
         time.sleep(0.002)
 except (KeyboardInterrupt, SystemExit) as exc:
     print('stopped', type(exc).__name__, rec.messages_written, n, flush=True)
@@ -57,6 +61,7 @@ def _start(bag, storage):
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
 @pytest.mark.parametrize('signum', (signal.SIGINT, signal.SIGTERM))
 def test_signal_finalizes_bag(tmp_path, storage, signum):
@@ -74,12 +79,14 @@ def test_signal_finalizes_bag(tmp_path, storage, signum):
     assert len(data.clock) + len(data.applied_input) == written >= 600
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('storage', ('mcap', 'sqlite3'))
 def test_hard_kill_readable_up_to_last_flush(tmp_path, storage):
     """SIGKILL: no metadata.yaml; the bag reads back to within 1 s before the kill."""
     bag = tmp_path / 'bag'
     proc = _start(bag, storage)
-    time.sleep(1.3)                       # at least two flushes (flush_interval = 0.5 s)
+    line = proc.stdout.readline().strip()  # two durability flushes after the first 300
+    assert line == 'flushed twice after 300 messages', line + proc.stderr.read()
     killed_at = time.time_ns()
     proc.kill()
     proc.communicate(timeout=30)

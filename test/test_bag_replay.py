@@ -157,6 +157,7 @@ def ros_domain():
     rclpy.try_shutdown(context=ctx)
 
 
+@pytest.mark.slow
 def test_replay_into_live_node(tmp_path, ros_domain):
     """uvms_bag_replay --clock drives a fresh node; compare accepts it within REPLAY_TOL."""
     from uvms_sim_ros.ros.node import UVMSSimNode
@@ -199,6 +200,7 @@ def test_replay_into_live_node(tmp_path, ros_domain):
     assert resim.resimulate(got).max_scaled <= 1e-9        # and the new recording is exact
 
 
+@pytest.mark.slow
 def test_node_hard_kill_bag_readable(tmp_path, ros_domain):
     """SIGKILL of a recording uvms_sim: the bag reads back to <= 1 s before the kill."""
     bag = tmp_path / 'bag'

@@ -1,13 +1,13 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Every console script answers --help quickly, without starting anything."""
+"""Every console script answers --help without starting anything (no DDS, no compile)."""
 
 from pathlib import Path
+import os
 import re
 import shutil
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -21,17 +21,23 @@ def test_all_nine_console_scripts_are_declared():
 
 
 @pytest.mark.parametrize('name, module', SCRIPTS, ids=[n for n, _ in SCRIPTS])
-def test_help_answers_in_under_five_seconds(name, module):
-    """``NAME --help`` prints its usage and exits 0 within 5 s (no node, no DDS, no compile)."""
+def test_help_starts_nothing(name, module, tmp_path):
+    """``NAME --help`` prints its usage and exits 0 without a node or a kernel compile.
+
+    A fresh numba cache folder gets no compiled code (``*.nbc``) and rclpy logs nothing (a node
+    would log its start): the help path starts nothing, which is why it answers in about a
+    second.
+    """
     exe = shutil.which(name)
     cmd = [exe, '--help'] if exe else [sys.executable, '-m', module, '--help']
-    t0 = time.monotonic()
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=30, check=False)
-    elapsed = time.monotonic() - t0
+    cache = tmp_path / 'numba'
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60, check=False, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.startswith(f'usage: {name}'), proc.stdout[:200]
-    assert elapsed < 5.0, f'{name} --help took {elapsed:.1f} s'
     assert not re.search(r'\bissue\b', proc.stdout, re.I)
+    assert not cache.exists() or not any(cache.rglob('*.nbc')), 'the help path compiled'
+    assert '[INFO]' not in proc.stderr and '[ERROR]' not in proc.stderr, proc.stderr[-2000:]
 
 
 def test_simulator_help_names_ros_arguments_and_the_parameter_docs():

@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The zero-order-hold driver, the period check, and the kernels' cache guard (model.drive, jit)."""
+"""The zero-order-hold driver, the period check and the kernel cache guard (drive, jit)."""
 
 from types import SimpleNamespace
 
@@ -55,7 +55,7 @@ def test_advance_equals_stepping_segment_by_segment():
 
 
 def test_stale_kernel_caches_are_emptied_when_a_source_changes(tmp_path, monkeypatch):
-    """numba keys a cache on one file; the guard flushes every kernel cache on any change."""
+    """Numba keys a cache on one file; the guard flushes every kernel cache on any change."""
     flushed = []
     fake = [SimpleNamespace(_cache=SimpleNamespace(_cache_path=str(tmp_path),
                                                    flush=lambda k=k: flushed.append(k)))

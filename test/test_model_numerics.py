@@ -265,6 +265,7 @@ def test_kernels_refuse_wrong_array_sizes_instead_of_writing_out_of_bounds():
                    np.empty(K.N_WORK))[0] == 0
 
 
+@pytest.mark.slow
 def test_kernels_without_the_nrt_option_give_identical_results(tmp_path):
     """Should numba drop its ``_nrt`` option, the kernels compile with the runtime on and agree.
 

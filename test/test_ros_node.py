@@ -449,6 +449,7 @@ def test_startup_configuration_errors(overrides, needle):
         UVMSSimNode(node_name='uvms_sim_bad', parameter_overrides=params)
 
 
+@pytest.mark.slow
 def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
 
     bag = tmp_path / 'demo_bag'

@@ -153,6 +153,7 @@ def test_console_script_refuses_bad_configuration(tmp_path):
     assert 'Traceback' not in text, text
 
 
+@pytest.mark.slow
 def test_demo_commander_drives_the_simulator(tmp_path):
     """uvms_demo_commander (process, on simulation time) drives an in-process simulator."""
     import threading

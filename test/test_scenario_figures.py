@@ -28,6 +28,7 @@ def test_every_shipped_scenario_has_a_figure_test():
     assert sorted(DURATIONS) == sorted(available())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('name', sorted(DURATIONS, key=lambda n: available().index(n)))
 def test_figure_claim(name):
     sc = load_scenario(name)

@@ -51,7 +51,9 @@ from typing import Any
 import numpy as np
 import uvms_sim_ros
 from uvms_sim_ros.bench.mujoco_standin import apply_inputs, make_standin, mujoco_version
+from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import kernels, load_params, UVMSModel
+from uvms_sim_ros.model.drive import steps_per_period
 from uvms_sim_ros.paths import config_dir
 from uvms_sim_ros.sim.config import load_node_defaults
 
@@ -135,9 +137,7 @@ def _model_cases(joint: str, sizes: Sizes, period: float,
     params = load_params(overrides={'joint': joint, 'current': list(CURRENT)})
     model = UVMSModel(params)
     dt = params.dt
-    n_per = int(round(period / dt))
-    if n_per < 1 or abs(n_per * dt - period) > 1e-9:
-        raise SystemExit(f'--control-period {period} s is not a multiple of dt = {dt} s')
+    n_per = steps_per_period(dt, period, f'--control-period {period:g} s')
     u = INPUTS.copy()
     x0 = model.initial_state()
     # a state with motion, deflection and hysteresis for the right-hand-side loops
@@ -202,7 +202,7 @@ def _mujoco_cases(sizes: Sizes, period: float) -> Cases:
 
     params = load_params(overrides={'joint': 'rigid', 'current': list(CURRENT)})
     m, d = make_standin(params, INPUTS)
-    n_per = int(round(period / params.dt))
+    n_per = steps_per_period(params.dt, period, f'--control-period {period:g} s')
 
     def reset() -> None:
         mujoco.mj_resetDataKeyframe(m, d, 0)
@@ -422,7 +422,7 @@ def _verdict(ok: bool) -> str:
 def _speed_lines(speed: dict[str, Any], period: float) -> list[str]:
     best: Best = speed['best']
     dt = speed['dt']
-    n_per = int(round(period / dt))
+    n_per = steps_per_period(dt, period, f'--control-period {period:g} s')
     have_mj = 'mujoco/mj_step_n' in best.wall
     lines = [
         '',
@@ -571,6 +571,11 @@ def main(argv: list[str] | None = None) -> int:
         args.control_period = 1.0 / load_node_defaults().publish_rate
     if not args.control_period > 0.0:
         ap.error('--control-period must be positive')
+    try:
+        steps_per_period(load_params().dt, args.control_period,
+                         f'--control-period {args.control_period:g} s')
+    except ConfigError as exc:
+        ap.error(str(exc))
 
     def log(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
