@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Every console script answers --help without starting anything (no DDS, no compile)."""
 
-from pathlib import Path
 import os
+from pathlib import Path
 import re
 import shutil
 import subprocess
