@@ -58,10 +58,12 @@ def run(storage: str, threaded: bool, steps: int, out: Path, prebuilt: bool) -> 
         count += 1
         if k % 10 == 0:
             for name in ('odom', 'joint_states', 'end_effector/pose'):
-                rec.write(name, raw[name] if prebuilt else msgs[name], t_ns)
+                rec.write(name, raw[name] if prebuilt else serialize_message(msgs[name]),
+                          t_ns)
             count += 3
         if k % 50 == 0:
-            rec.write('cmd/wrench', raw['cmd/wrench'] if prebuilt else msgs['cmd/wrench'], t_ns)
+            rec.write('cmd/wrench', raw['cmd/wrench'] if prebuilt
+                      else serialize_message(msgs['cmd/wrench']), t_ns)
             rec.write_applied_input(t_ns, k, 1e-3, u, 'cmd/wrench')
             count += 2
     t_caller = time.perf_counter() - t_start
