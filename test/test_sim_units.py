@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from uvms_sim_ros.bag import open_bag
+from uvms_sim_ros.bag.reader import read_raw
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.paths import config_file
@@ -25,6 +27,7 @@ from uvms_sim_ros.sim.config import (
 from uvms_sim_ros.sim.demo import demo_command, demo_duration
 from uvms_sim_ros.sim.loop import OUTPUT_ORDER, SimulationLoop
 from uvms_sim_ros.sim.pacing import histogram_percentile, LatenessStats, Pacer, parse_histogram
+from uvms_sim_ros.sim.recording import NodeRecording
 import yaml
 
 #: ``node.demo`` is a switch parameter: its spec turns booleans and names into a demo name
@@ -349,3 +352,31 @@ def test_thread_priority_is_an_integer_parameter():
     for bad in (100, -1, 50.0, True):
         with pytest.raises(ConfigError, match='node.thread_priority'):
             NodeConfig(**{**values, 'thread_priority': bad})
+
+
+class _TickCounter:
+    """An extra output stream: a std_msgs/UInt32 with the tick's physics step, every tick."""
+
+    topics = (('debug/step', 'std_msgs/msg/UInt32'),)
+
+    def messages(self, loop, row, t_ns):
+        return [('debug/step', b'\x00\x01\x00\x00' + int(loop.step).to_bytes(4, 'little'))]
+
+
+def test_extra_streams_are_published_and_recorded(tmp_path):
+    """A registered OutputStream rides along every tick, to the publisher and into the bag."""
+    loop, sink = _loop(duration=0.03)
+    info = NodeRecording.run_info(loop.model.params.to_dict(), loop.x0, loop.dt, loop.n_steps,
+                                  '/', loop.cfg.to_dict(), 'uvms_sim')
+    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info, sink.log)
+    loop.streams.append(_TickCounter())
+    loop.start()
+    assert loop.finished.wait(30.0)
+    loop.stop()
+    loop.recording.close()
+    assert [dict(items)['debug/step'][4:] for items in sink.published] == [
+        k.to_bytes(4, 'little') for k in (0, 20, 40, 60)]
+    raw, _ = read_raw(tmp_path / 'bag', ('odom',))
+    assert len(raw) == 4
+    data = open_bag(tmp_path / 'bag')
+    assert data.other_topics['/debug/step'] == 'std_msgs/msg/UInt32'

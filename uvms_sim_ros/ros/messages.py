@@ -11,6 +11,7 @@ mapping :func:`uvms_sim_ros.wire.outputs.output_fields`, for callers that want r
 from __future__ import annotations
 
 from collections.abc import Sequence
+import importlib
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
@@ -20,7 +21,14 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from uvms_sim_ros.wire.outputs import JOINT_NAMES, output_fields
 
-__all__ = ['current_values', 'motor_values', 'output_messages', 'wrench_values']
+__all__ = ['current_values', 'message_class', 'motor_values', 'output_messages',
+           'wrench_values']
+
+
+def message_class(msgtype: str) -> Any:
+    """Return the rclpy message class of the type name ``pkg/msg/Name``."""
+    pkg, _, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
 
 def wrench_values(msg: WrenchStamped) -> tuple[str, tuple[float, ...]]:

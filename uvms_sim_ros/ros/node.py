@@ -38,7 +38,12 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.ros.messages import current_values, motor_values, wrench_values
+from uvms_sim_ros.ros.messages import (
+    current_values,
+    message_class,
+    motor_values,
+    wrench_values,
+)
 from uvms_sim_ros.ros.parameters import (
     check_live_parameter,
     declare_all,
@@ -109,8 +114,9 @@ class UVMSSimNode(Node):
         self.params = read_model_params(self)
         self.cfg = cfg = read_node_config(self)
         qos = QoSProfile(depth=10)
-        self._outputs = tuple(self.create_publisher(_OUTPUT_TYPES[name], name, qos)
-                              for name in _OUTPUT_TYPES)
+        #: topic -> publisher of every output (the loop's streams add theirs in start())
+        self._out_pubs = {name: self.create_publisher(cls, name, qos)
+                          for name, cls in _OUTPUT_TYPES.items()}
         self._pub_status = self.create_publisher(DiagnosticStatus, '~/status', qos)
         self.loop = loop = SimulationLoop(UVMSModel(self.params), cfg, self._log,
                                           self._publish_outputs, None, self._publish_status)
@@ -142,7 +148,13 @@ class UVMSSimNode(Node):
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
-        """Publish the initial state and start the loop thread."""
+        """Create the publishers of the loop's extra streams; publish x(0); start the loop."""
+        qos = QoSProfile(depth=10)
+        for stream in self.loop.streams:
+            for topic, msgtype in stream.topics:
+                if topic not in self._out_pubs:
+                    self._out_pubs[topic] = self.create_publisher(
+                        message_class(msgtype), topic, qos)
         self.loop.start()
 
     def stop(self) -> None:
@@ -172,10 +184,12 @@ class UVMSSimNode(Node):
             print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr)
 
     # ------------------------------------------------------------------ outputs
-    def _publish_outputs(self, data: Any) -> None:
+    def _publish_outputs(self, items: Any) -> None:
         """Publish the loop's serialized outputs (a topic nobody subscribes to costs a count)."""
+        publishers = self._out_pubs
         try:
-            for pub, cdr in zip(self._outputs, data):
+            for topic, cdr in items:
+                pub = publishers[topic]
                 if pub.get_subscription_count():
                     pub.publish(cdr)
         except Exception:  # noqa: BLE001 - the context was shut down under the loop

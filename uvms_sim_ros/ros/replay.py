@@ -37,6 +37,7 @@ from typing import Any
 
 from uvms_sim_ros.bag.reader import RawMessage, read_raw
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.ros.messages import message_class
 from uvms_sim_ros.wire import topics as tp
 
 __all__ = ['COMMAND_NAMES', 'Replayer', 'main', 'wall_schedule']
@@ -77,7 +78,7 @@ class Replayer:
         qos = QoSProfile(depth=10)
         self.publishers = {}
         for name in dict.fromkeys(c.topic for c in self.commands):
-            cls = _message_class(tp.TOPIC_BY_NAME[name].msgtype)
+            cls = message_class(tp.TOPIC_BY_NAME[name].msgtype)
             self.publishers[name] = node.create_publisher(cls, name, qos)
         self._clock_sub = node.create_subscription(Clock, '/clock', self._on_clock, qos)
 
@@ -153,13 +154,6 @@ class Replayer:
                 return
             self.late += int(late)
             self._send(cmd)
-
-
-def _message_class(msgtype: str) -> Any:
-    import importlib
-
-    pkg, _, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -12,7 +12,9 @@ tick
    input ``u`` changes; each change is recorded as an ``applied_input`` with its step index),
 3. advances the model by ``n`` RK4 steps with ``u`` held (``UVMSModel.step_n``),
 4. serializes the outputs at ``t = k dt`` once (:class:`~uvms_sim_ros.wire.outputs.
-   OutputEncoder`) and hands the same bytes to the publisher callback and to the recording.
+   OutputEncoder`), adds the messages of every extra :class:`OutputStream` registered in
+   :attr:`SimulationLoop.streams`, and hands the same ``(topic, bytes)`` pairs to the publisher
+   callback and to the recording.
 
 The services of the node map onto :meth:`reset`, :meth:`set_paused` and :meth:`step_once`; a
 tick holds ``sim_lock`` and so do they, so pause, step and reset never cut a tick. Nothing
@@ -22,9 +24,10 @@ callback and a ``log`` function, and tests drive the loop directly.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 import os
 import threading
+from typing import Protocol
 
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
@@ -39,13 +42,32 @@ from uvms_sim_ros.sim.status import StatusReport, StatusTracker
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.outputs import OutputEncoder
 
-__all__ = ['OUTPUT_ORDER', 'SimulationLoop']
+__all__ = ['OUTPUT_ORDER', 'OutputStream', 'SimulationLoop']
 
 #: topics of the bytes :meth:`OutputEncoder.serialize` returns, in that order
 OUTPUT_ORDER = (tp.CLOCK.name, tp.JOINT_STATES.name, tp.ODOM.name, tp.EE_POSE.name)
 
 Log = Callable[[str, str], None]
-Publish = Callable[[Sequence[bytes]], None]
+#: the messages of one tick: (relative or absolute topic, CDR bytes)
+Messages = Sequence[tuple[str, bytes]]
+Publish = Callable[[Messages], None]
+
+
+class OutputStream(Protocol):
+    """An extra output of the loop besides the four of :data:`OUTPUT_ORDER`.
+
+    ``topics`` lists ``(topic, msgtype)`` of everything the stream may emit (the ROS layer
+    creates a publisher for each, the recorder learns the types); :meth:`messages` returns the
+    messages due at the tick that ends at physics step ``loop.step`` (output ``row`` of
+    ``loop.x``, simulation time ``t_ns``), possibly none.
+    """
+
+    topics: tuple[tuple[str, str], ...]
+
+    def messages(self, loop: SimulationLoop, row: list[float],
+                 t_ns: int) -> Iterable[tuple[str, bytes]]:
+        """Return the ``(topic, CDR bytes)`` due now."""
+        ...
 
 
 class SimulationLoop:
@@ -55,7 +77,8 @@ class SimulationLoop:
         model: the model to integrate (its ``params.dt`` is the physics step).
         cfg: the node settings (rate, real-time factor, frames, limits, demo, duration...).
         log: ``log(level, text)``, level in 'debug', 'info', 'warning', 'error', 'fatal'.
-        publish: called with the four CDR messages of :data:`OUTPUT_ORDER` every tick.
+        publish: called every tick with the ``(topic, CDR bytes)`` pairs: the four of
+            :data:`OUTPUT_ORDER`, then those of :attr:`streams`.
         recording: where to record, or None.
         on_status: called with each :class:`StatusReport` (at ``node.status_rate``).
 
@@ -99,6 +122,8 @@ class SimulationLoop:
         self.lateness = LatenessStats()
         self.status = StatusTracker()
         self.published_ticks = 0
+        #: extra outputs, asked for their messages every tick after the four main ones
+        self.streams: list[OutputStream] = []
         #: called (from the loop thread) when the run is over, e.g. to wake an executor
         self.on_finished: list[Callable[[], None]] = []
         #: the loop's SCHED_FIFO also lifts every other thread of the process (set by main())
@@ -131,6 +156,8 @@ class SimulationLoop:
         """Publish the initial state and start the loop thread."""
         if self._thread is not None:
             return
+        if self.recording is not None:
+            self.recording.register_types(t for s in self.streams for t in s.topics)
         with self.sim_lock:
             if self.demo_active:
                 self._demo_update()  # the demo's first command is part of the initial input
@@ -235,10 +262,13 @@ class SimulationLoop:
         t_ns = self.t_ns()
         row = self.model.output_row(self.step * self.dt, self.x, self.u).tolist()
         data = self.encoder.serialize(row, self.u[U_MOTOR], t_ns)
-        self.publish(data)
+        items = list(zip(OUTPUT_ORDER, data))
+        for stream in self.streams:
+            items.extend(stream.messages(self, row, t_ns))
+        self.publish(items)
         self.published_ticks += 1
         if self.recording is not None:
-            self.recording.write_many(tuple(zip(OUTPUT_ORDER, data)), t_ns)
+            self.recording.write_many(items, t_ns)
 
     def _demo_update(self) -> None:
         """Write the demo's commands at the current simulation time into the pending input."""

@@ -11,7 +11,7 @@ simulation; :meth:`close` finalizes the bag (idempotent, also on Ctrl-C).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 import threading
 from typing import Any
@@ -46,6 +46,8 @@ class NodeRecording:
         self._log = log
         self._lock = threading.Lock()
         self.error = ''
+        #: message types of topics beyond the uvms topic table (the loop's extra streams)
+        self._types: dict[str, str] = {}
         try:
             self._rec: BagRecorder | None = BagRecorder(path, storage, namespace=namespace)
         except (BagError, ValueError) as exc:
@@ -80,15 +82,22 @@ class NodeRecording:
             return {}
         return {'record_messages': str(rec.messages_written), 'record_dropped': str(rec.dropped)}
 
+    def register_types(self, topics: Iterable[tuple[str, str]]) -> None:
+        """Learn the ``(topic, msgtype)`` of topics that are not in the uvms topic table."""
+        self._types.update(topics)
+
     def write(self, topic: str, cdr: bytes, t_ns: int, msgtype: str | None = None) -> None:
         """Record one serialized message at simulation time ``t_ns``."""
-        self._write(lambda rec: rec.write(topic, cdr, t_ns, msgtype))
+        kind = msgtype or self._types.get(topic)
+        self._write(lambda rec: rec.write(topic, cdr, t_ns, kind))
 
     def write_many(self, items: Sequence[tuple[str, bytes]], t_ns: int) -> None:
         """Record several serialized messages ``(topic, cdr)`` at one time stamp."""
+        types = self._types
+
         def go(rec: BagRecorder) -> None:
             for topic, cdr in items:
-                rec.write(topic, cdr, t_ns)
+                rec.write(topic, cdr, t_ns, types.get(topic))
         self._write(go)
 
     def applied_input(self, t_ns: int, step: int, dt: float, u: np.ndarray,
