@@ -32,9 +32,20 @@ WAIT = 30.0
 
 
 def console_script(name):
-    """Path of an installed console script (the venv's bin first, then PATH)."""
+    """Path of an installed console script: the venv's bin, PATH, then ``lib/uvms_sim_ros``.
+
+    The last is where colcon installs the executables of an ament_python package (what
+    ``ros2 run`` finds), so ``colcon test`` in a Jazzy workspace runs these tests too.
+    """
     local = Path(sys.executable).parent / name
     found = str(local) if local.exists() else shutil.which(name)
+    if not found:
+        try:
+            from ament_index_python.packages import get_package_prefix
+            exe = Path(get_package_prefix('uvms_sim_ros')) / 'lib' / 'uvms_sim_ros' / name
+            found = str(exe) if exe.exists() else None
+        except Exception:  # noqa: BLE001 - no ament index: not installed that way
+            found = None
     assert found, f'console script {name!r} not installed: run scripts/setup_env.sh'
     return found
 
