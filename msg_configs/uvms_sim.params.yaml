@@ -94,3 +94,48 @@
       max_torque: 500.0               # live; N m, per component of cmd/wrench torque
       max_motor_torque: 10.0          # live; N m, per element of cmd/motor_torque
       max_current: 5.0                # live; m/s, per component of cmd/current
+    sensors:
+      # sensor models and noise (uvms_sim_ros/model/sensor_params.py; docs/MODEL.md §11).
+      # Rates: 1/rate must be a whole multiple of model.dt. All off by default.
+      seed: 1                         # noise = f(seed, sensor, physics step)
+      imu:
+        enabled: false
+        rate: 200.0                   # Hz
+        latency: 0.0                  # s
+        mount_xyz: [0.1, 0.0, 0.05]   # m, base_link
+        mount_rpy: [0.0, 0.0, 0.0]    # rad, body <- sensor
+        gyro_noise_density: 1.7e-4    # rad/s/sqrt(Hz)   (0.6 deg/sqrt(h))
+        gyro_bias_random_walk: 2.0e-5  # rad/s^2/sqrt(Hz)
+        gyro_bias_instability: 0.0    # rad/s (Gauss-Markov)
+        accel_noise_density: 2.0e-3   # m/s^2/sqrt(Hz)
+        accel_bias_random_walk: 3.0e-4  # m/s^3/sqrt(Hz)
+        accel_bias_instability: 0.0   # m/s^2 (Gauss-Markov)
+        bias_correlation_time: 100.0  # s
+        gyro_scale_error: [0.0, 0.0, 0.0]
+        accel_scale_error: [0.0, 0.0, 0.0]
+        orientation: false            # true: AHRS orientation too
+        orientation_noise: 0.0        # rad
+      dvl:
+        enabled: false
+        rate: 5.0                     # Hz
+        latency: 0.0                  # s
+        mount_xyz: [-0.3, 0.0, -0.12]  # m, base_link (under the hull)
+        mount_rpy: [0.0, 0.0, 0.0]    # rad
+        mode: bottom_track            # bottom_track | water_track
+        noise_floor: 0.001            # m/s
+        noise_speed_factor: 0.002     # 1 (0.2 % of speed)
+        dropout_probability: 0.0
+      pressure:
+        enabled: false
+        rate: 10.0                    # Hz
+        latency: 0.0                  # s
+        mount_xyz: [0.0, 0.0, 0.12]   # m, base_link
+        atmospheric_pressure: 101325.0  # Pa
+        noise: 20.0                   # Pa (2 mm of water)
+        resolution: 2.0               # Pa
+      encoders:
+        enabled: false
+        rate: 100.0                   # Hz
+        latency: 0.0                  # s
+        joint_counts_per_rev: 16384
+        motor_counts_per_rev: 4096

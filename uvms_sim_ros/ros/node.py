@@ -18,6 +18,7 @@ parameter callbacks; the loop thread runs the ticks.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from typing import Any
@@ -38,6 +39,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.sensor_params import load_sensor_params
 from uvms_sim_ros.ros.messages import (
     current_values,
     message_class,
@@ -50,10 +52,12 @@ from uvms_sim_ros.ros.parameters import (
     read_model_params,
     read_node_config,
 )
+from uvms_sim_ros.ros.sensor_parameters import declare_sensors, read_sensor_params
 from uvms_sim_ros.sim.commands import LIMIT_NAMES
 from uvms_sim_ros.sim.config import load_node_defaults
 from uvms_sim_ros.sim.loop import SimulationLoop
 from uvms_sim_ros.sim.recording import NodeRecording
+from uvms_sim_ros.sim.sensors import SensorStream
 from uvms_sim_ros.sim.status import StatusReport
 from uvms_sim_ros.wire import topics as tp
 
@@ -111,8 +115,10 @@ class UVMSSimNode(Node):
 
     def _setup(self) -> None:
         declare_all(self, load_params(), load_node_defaults())
+        declare_sensors(self, load_sensor_params())
         self.params = read_model_params(self)
         self.cfg = cfg = read_node_config(self)
+        self.sensors = read_sensor_params(self)
         qos = QoSProfile(depth=10)
         #: topic -> publisher of every output (the loop's streams add theirs in start())
         self._out_pubs = {name: self.create_publisher(cls, name, qos)
@@ -124,9 +130,14 @@ class UVMSSimNode(Node):
             info = NodeRecording.run_info(self.params.to_dict(), loop.x0, loop.dt,
                                           loop.n_steps, self.get_namespace(), cfg.to_dict(),
                                           self.get_name())
+            info = dataclasses.replace(info, extra={**info.extra,
+                                                    'sensors': self.sensors.to_dict()})
             self.recording = NodeRecording(cfg.record_path, cfg.record_storage,
                                            self.get_namespace(), info, self._log)
             loop.recording = self.recording
+        if self.sensors.any_enabled:
+            loop.streams.append(SensorStream(loop.model, self.sensors, loop.x0,
+                                             cfg.frame_prefix))
         intake = loop.intake
         self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, qos)
         self.create_subscription(Float64MultiArray, tp.CMD_MOTOR_TORQUE.name, self._on_motor,

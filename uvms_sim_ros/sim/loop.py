@@ -10,7 +10,10 @@ tick
    no wait at ``real_time_factor`` 0),
 2. applies the pending input (:meth:`CommandIntake.apply`: the one place where the effective
    input ``u`` changes; each change is recorded as an ``applied_input`` with its step index),
-3. advances the model by ``n`` RK4 steps with ``u`` held (``UVMSModel.step_n``),
+3. advances the model by ``n`` RK4 steps with ``u`` held (``UVMSModel.step_n``); a stream
+   that samples (``sample_steps(k0, n)``, ``sample(k, x, u)``, as the sensors of
+   :mod:`uvms_sim_ros.sim.sensors`) has the period split at its sample steps and is handed
+   the state at each,
 4. serializes the outputs at ``t = k dt`` once (:class:`~uvms_sim_ros.wire.outputs.
    OutputEncoder`), adds the messages of every extra :class:`OutputStream` registered in
    :attr:`SimulationLoop.streams`, and hands the same ``(topic, bytes)`` pairs to the publisher
@@ -27,7 +30,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 import os
 import threading
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
@@ -232,11 +235,20 @@ class SimulationLoop:
         if self.demo_active:
             self._demo_update()
         self._apply_pending()
+        samplers = [s for s in self.streams if hasattr(s, 'sample_steps')]
         try:
-            x = self.model.step_n(self.x, self.u, self.step * self.dt, self.dt, self.n_steps)
+            if samplers:
+                x, states = self._advance_sampled(samplers)
+            else:
+                x = self.model.step_n(self.x, self.u, self.step * self.dt, self.dt,
+                                      self.n_steps)
         except DivergenceError as exc:
             self._on_divergence(exc)
             return
+        if samplers:
+            for k, xk in states:
+                for sampler in samplers:
+                    sampler.sample(k, xk, self.u)
         self.x = x
         self.step += self.n_steps
         self.intake.step = self.step
@@ -246,6 +258,23 @@ class SimulationLoop:
             self.log('info', f'node.duration = {duration:g} s of simulation time reached: '
                              'stopping')
             self._finish()
+
+    def _advance_sampled(self, samplers: list[Any]) -> tuple[np.ndarray, list[Any]]:
+        """Advance one period in segments ending at the samplers' steps (docs/MODEL.md §11).
+
+        Returns the new state and the ``(step, state)`` pairs to sample once the whole period
+        has succeeded (a divergence leaves no half-sampled period behind).
+        """
+        k0, n, dt, u = self.step, self.n_steps, self.dt, self.u
+        steps = sorted({k for s in samplers for k in s.sample_steps(k0, n)})
+        x, k, states = self.x, k0, []
+        for ks in steps:
+            x = self.model.step_n(x, u, k * dt, dt, ks - k)
+            k = ks
+            states.append((k, x))
+        if k < k0 + n:
+            x = self.model.step_n(x, u, k * dt, dt, k0 + n - k)
+        return x, states
 
     def _apply_pending(self) -> None:
         """Apply the pending input (caller holds ``sim_lock``) and record a change."""

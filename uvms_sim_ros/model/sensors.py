@@ -1,0 +1,329 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Sensor models: what an IMU, a DVL, a pressure sensor and encoders measure (docs/MODEL.md §11).
+
+Pure numerics, no ROS. The true measurement of each sensor is a function of the state x, its
+derivative x_dot = f(t, x, u) (:meth:`UVMSModel.rhs`: the body accelerations) and the input u
+(the current, for a water-tracking DVL):
+
+* IMU: angular rate and specific force at its mount point r in its own frame,
+  f = v_dot + omega x v + omega_dot x r + omega x (omega x r) + R^T (0, 0, g) (eq 11.1);
+* DVL: velocity of the mount point v + omega x r, over ground or relative to the water (11.2);
+* pressure: p_atm + rho g d at the depth d of its mount point below z = 0 (11.3);
+* encoders: angles quantised to counts per revolution, rates by finite difference (11.4).
+
+The noise (:class:`ImuNoise` and the DVL and pressure terms of :class:`SensorSuite`) is drawn
+from one Philox counter-based generator per sensor keyed by (seed, sensor id); every sample
+takes a fixed number of draws, so the noise of the sample at physics step k is a function of
+(seed, sensor, k) only: re-running the same steps reproduces every sample bit for bit, whatever
+the wall clock or the thread scheduling did.
+
+:func:`simulate_sensors` produces the same streams offline, from an initial state and a held
+input, as the node publishes them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Any
+
+import numpy as np
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.drive import advance, HeldInput
+from uvms_sim_ros.model.model import UVMSModel
+from uvms_sim_ros.model.rotations import euler_to_quat, quat_to_rot
+from uvms_sim_ros.model.sensor_params import sensor_period_steps, SensorParams, SENSORS
+
+__all__ = ['SENSOR_IDS', 'ImuNoise', 'Sample', 'SensorSuite', 'dvl_velocity', 'encoder_angles',
+           'hydrostatic_pressure', 'mount_rotation', 'point_kinematics', 'quat_mul',
+           'simulate_sensors', 'specific_force']
+
+#: Philox key word of each sensor (key = (seed, id))
+SENSOR_IDS = {'imu': 1, 'dvl': 2, 'pressure': 3, 'encoders': 4}
+#: normal draws per IMU sample: 6 white, 6 random-walk, 6 Gauss-Markov, 3 attitude
+IMU_DRAWS = 21
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One measurement of ``sensor`` at physics step ``step``, ``values`` by sensor.
+
+    * imu: orientation x y z w (4), its variance (-1: not provided), angular velocity (3,
+      rad/s), its variance, linear acceleration = specific force (3, m/s^2), its variance;
+    * dvl: velocity (3, m/s) in the sensor frame, variance per axis (3);
+    * pressure: absolute pressure (Pa), variance (Pa^2);
+    * encoders: positions of joint1 joint2 motor1 motor2 (4, rad; motors link side, beta/N),
+      velocities (4, rad/s).
+    """
+
+    sensor: str
+    step: int
+    values: tuple[float, ...]
+
+
+# ---- measurement equations (noise free) -------------------------------------------------
+
+def mount_rotation(rpy: Any) -> np.ndarray:
+    """R body <- sensor of roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
+    return quat_to_rot(euler_to_quat(*(float(v) for v in rpy)))
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a b of quaternions (w, x, y, z)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw])
+
+
+def point_kinematics(x: np.ndarray, xdot: np.ndarray,
+                     r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity and acceleration (inertial, body coordinates) of the body point r (m).
+
+    v_P = v + omega x r;  a_P = v_dot + omega x v + omega_dot x r + omega x (omega x r), with
+    (v, omega) = nu and (v_dot, omega_dot) = nu_dot from x_dot (docs/MODEL.md eq 11.1).
+    """
+    v, w = x[L.X_NU:L.X_NU + 3], x[L.X_NU + 3:L.X_NU + 6]
+    vd, wd = xdot[L.X_NU:L.X_NU + 3], xdot[L.X_NU + 3:L.X_NU + 6]
+    wxr = np.cross(w, r)
+    return v + wxr, vd + np.cross(w, v) + np.cross(wd, r) + np.cross(w, wxr)
+
+
+def specific_force(x: np.ndarray, xdot: np.ndarray, r: np.ndarray, g: float) -> np.ndarray:
+    """Specific force at the body point r in body coordinates, m/s^2 (eq 11.1).
+
+    f = a_P - R^T g_W with g_W = (0, 0, -g): +g along the world's up axis at rest.
+    """
+    R = quat_to_rot(x[L.Q])
+    return point_kinematics(x, xdot, r)[1] + g * R[2, :]
+
+
+def dvl_velocity(x: np.ndarray, u: np.ndarray, r: np.ndarray, water_track: bool) -> np.ndarray:
+    """Velocity of the body point r in body coordinates, m/s (eq 11.2).
+
+    Over ground (bottom track) v + omega x r; relative to the water (water track)
+    v - R^T V_c + omega x r with the current V_c (world) of the input u.
+    """
+    v = x[L.X_NU:L.X_NU + 3] + np.cross(x[L.X_NU + 3:L.X_NU + 6], r)
+    if water_track:
+        v = v - quat_to_rot(x[L.Q]).T @ u[L.U_CURRENT]
+    return v
+
+
+def hydrostatic_pressure(x: np.ndarray, r: np.ndarray, rho: float, g: float,
+                         p_atm: float) -> float:
+    """Absolute pressure at the body point r, Pa: p_atm + rho g max(0, -z_P) (eq 11.3)."""
+    z = float(x[L.X_POS + 2] + quat_to_rot(x[L.Q])[2, :] @ r)
+    return p_atm + rho * g * max(0.0, -z)
+
+
+def encoder_angles(x: np.ndarray, gear_ratio: float, joint_cpr: int,
+                   motor_cpr: int) -> np.ndarray:
+    """Quantised joint1 joint2 motor1 motor2 angles, rad (eq 11.4; motors as beta/N).
+
+    Nearest count: q = 2 pi / c round(theta c / (2 pi)); the motor count is taken on the
+    motor shaft (beta) and reported on the link side like ``joint_states``.
+    """
+    a = x[L.ALPHA]
+    b = x[L.BETA]
+    rj = 2.0 * math.pi / joint_cpr
+    rm = 2.0 * math.pi / motor_cpr
+    return np.concatenate((np.round(a / rj) * rj, np.round(b / rm) * rm / gear_ratio))
+
+
+# ---- noise --------------------------------------------------------------------------------
+
+def _generator(seed: int, sensor: str) -> np.random.Generator:
+    return np.random.Generator(np.random.Philox(key=[int(seed), SENSOR_IDS[sensor]]))
+
+
+class ImuNoise:
+    """White noise, bias random walk, Gauss-Markov bias and scale error of a 6-axis IMU.
+
+    Discrete form at the sample interval T (docs/MODEL.md §11.1): white noise N / sqrt(T);
+    random walk b_k = b_(k-1) + K sqrt(T) w_k; Gauss-Markov c_k = phi c_(k-1) +
+    B sqrt(1 - phi^2) w_k with phi = exp(-T / tau), c_0 ~ N(0, B^2); measured
+    = (1 + s) true + b + c + white. Axes: gyro x y z, then accel x y z.
+    """
+
+    def __init__(self, block: Any, period: float, seed: int) -> None:
+        """Set the discrete coefficients of ``block`` (the ``sensors.imu`` parameters)."""
+        T = float(period)
+        nd = np.array([block['gyro_noise_density']] * 3 + [block['accel_noise_density']] * 3)
+        rw = np.array([block['gyro_bias_random_walk']] * 3
+                      + [block['accel_bias_random_walk']] * 3)
+        gm = np.array([block['gyro_bias_instability']] * 3
+                      + [block['accel_bias_instability']] * 3)
+        self.white = nd / math.sqrt(T)
+        self.walk = rw * math.sqrt(T)
+        self.phi = math.exp(-T / block['bias_correlation_time'])
+        self.gm = gm
+        self.gm_drive = gm * math.sqrt(1.0 - self.phi * self.phi)
+        self.has_gm = bool(np.any(gm > 0.0))
+        self.scale = 1.0 + np.array(tuple(block['gyro_scale_error'])
+                                    + tuple(block['accel_scale_error']))
+        self.att = float(block['orientation_noise'])
+        self.rng = _generator(seed, 'imu')
+        self.bias = np.zeros(6)
+        self.markov: np.ndarray | None = None
+
+    def corrupt(self, true: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Measured values (n, 6) of true values (n, 6), and the attitude errors (n, 3) rad.
+
+        Consumes :data:`IMU_DRAWS` normals per row in order, so n rows at once and n calls of
+        one row give the same numbers.
+        """
+        true = np.asarray(true, dtype=float).reshape(-1, 6)
+        n = true.shape[0]
+        w = self.rng.standard_normal((n, IMU_DRAWS))
+        walk = np.cumsum(np.vstack((self.bias, w[:, 6:12] * self.walk)), axis=0)[1:]
+        self.bias = walk[-1].copy()
+        total = walk
+        if self.has_gm:
+            c = np.empty((n, 6))
+            prev = self.markov
+            for i in range(n):
+                prev = self.gm * w[i, 12:18] if prev is None else \
+                    self.phi * prev + self.gm_drive * w[i, 12:18]
+                c[i] = prev
+            self.markov = prev
+            total = total + c
+        return self.scale * true + total + self.white * w[:, :6], self.att * w[:, 18:21]
+
+
+# ---- the suite ------------------------------------------------------------------------------
+
+class SensorSuite:
+    """Every enabled sensor of one run, sampled at its own steps (stateful: biases, encoders).
+
+    Args:
+        model: the model (rho, g, N from its parameters; x_dot from its right-hand side).
+        sensors: the validated sensor parameters.
+        x0: the state at step 0 (the encoders' first finite difference starts from it).
+
+    """
+
+    def __init__(self, model: UVMSModel, sensors: SensorParams, x0: np.ndarray) -> None:
+        """Derive periods, mounts and noise processes; nothing is sampled yet."""
+        self.model = model
+        self.params = sensors
+        p = model.params
+        self.dt = float(p.dt)
+        self.enabled = tuple(s for s in SENSORS if sensors[s]['enabled'])
+        self.period = {s: sensor_period_steps(self.dt, sensors[s]['rate'], s)
+                       for s in self.enabled}
+        self.latency = {s: int(math.ceil(sensors[s]['latency'] / self.dt - 1e-9))
+                        for s in self.enabled}
+        self._r = {s: np.array(sensors[s]['mount_xyz'], dtype=float)
+                   for s in ('imu', 'dvl', 'pressure')}
+        self._R = {s: mount_rotation(sensors[s]['mount_rpy']) for s in ('imu', 'dvl')}
+        self._q_mount = euler_to_quat(*sensors['imu']['mount_rpy'])
+        imu = sensors['imu']
+        self.imu_noise = ImuNoise(imu, self.period.get('imu', 1) * self.dt, sensors.seed)
+        self._rng = {s: _generator(sensors.seed, s) for s in ('dvl', 'pressure')}
+        enc = sensors['encoders']
+        self._enc_args = (float(p.N), int(enc['joint_counts_per_rev']),
+                          int(enc['motor_counts_per_rev']))
+        self._enc_prev = encoder_angles(np.asarray(x0, dtype=float), *self._enc_args)
+
+    def sample_steps(self, k0: int, k1: int) -> list[int]:
+        """Steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
+        steps: set[int] = set()
+        for s in self.enabled:
+            n = self.period[s]
+            steps.update(range((k0 // n + 1) * n, k1 + 1, n))
+        return sorted(steps)
+
+    def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> list[Sample]:
+        """Measure at step k: state x, input u held during the step that ends at k.
+
+        Returns the samples of the sensors due at k (a DVL dropout gives none).
+        """
+        out: list[Sample] = []
+        due = [s for s in self.enabled if k % self.period[s] == 0]
+        if not due:
+            return out
+        xdot = self.model.rhs(k * self.dt, x, u) if 'imu' in due else None
+        for s in due:
+            sample = getattr(self, '_' + s)(k, x, u, xdot)
+            if sample is not None:
+                out.append(sample)
+        return out
+
+    def _imu(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
+        R = self._R['imu']
+        g = float(self.model.params.g)
+        w_s = R.T @ x[L.X_NU + 3:L.X_NU + 6]
+        f_s = R.T @ specific_force(x, xdot, self._r['imu'], g)
+        meas, att = self.imu_noise.corrupt(np.concatenate((w_s, f_s)))
+        block = self.params['imu']
+        noise = self.imu_noise
+        if block['orientation']:
+            q = quat_mul(x[L.Q], self._q_mount)
+            a = att[0]
+            angle = float(np.linalg.norm(a))
+            if angle > 0.0:
+                dq = np.concatenate(([math.cos(angle / 2)], math.sin(angle / 2) * a / angle))
+                q = quat_mul(q, dq)
+            q = q / np.linalg.norm(q)
+            if q[0] < 0.0:
+                q = -q
+            orient = (float(q[1]), float(q[2]), float(q[3]), float(q[0]), noise.att ** 2)
+        else:
+            orient = (0.0, 0.0, 0.0, 1.0, -1.0)
+        m = meas[0].tolist()
+        return Sample('imu', k, (*orient, *m[:3], float(noise.white[0] ** 2), *m[3:],
+                                 float(noise.white[3] ** 2)))
+
+    def _dvl(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample | None:
+        block = self.params['dvl']
+        rng = self._rng['dvl']
+        w = rng.standard_normal(3)
+        lost = rng.random() < block['dropout_probability']
+        v = self._R['dvl'].T @ dvl_velocity(x, u, self._r['dvl'], block['mode'] == 'water_track')
+        sigma = block['noise_floor'] + block['noise_speed_factor'] * float(np.linalg.norm(v))
+        if lost:
+            return None
+        meas = (v + sigma * w).tolist()
+        return Sample('dvl', k, (*meas, *([sigma * sigma] * 3)))
+
+    def _pressure(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
+        block = self.params['pressure']
+        p = self.model.params
+        w = float(self._rng['pressure'].standard_normal())
+        value = hydrostatic_pressure(x, self._r['pressure'], float(p.rho), float(p.g),
+                                     block['atmospheric_pressure']) + block['noise'] * w
+        res = block['resolution']
+        if res > 0.0:
+            value = round(value / res) * res
+        return Sample('pressure', k, (float(value), block['noise'] ** 2 + res * res / 12.0))
+
+    def _encoders(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
+        q = encoder_angles(x, *self._enc_args)
+        rate = (q - self._enc_prev) / (self.period['encoders'] * self.dt)
+        self._enc_prev = q
+        return Sample('encoders', k, (*q.tolist(), *rate.tolist()))
+
+
+def simulate_sensors(model: UVMSModel, sensors: SensorParams, x0: np.ndarray,
+                     held: HeldInput, k_end: int, t0: float = 0.0
+                     ) -> tuple[list[Sample], np.ndarray]:
+    """Run the model from step 0 to ``k_end`` under ``held`` and sample every sensor.
+
+    The offline twin of the node's sensor topics: the model is advanced in segments that end at
+    the sample steps (as the node's loop does), each sample sees the input held during its
+    last step. Returns the samples in time order and the final state.
+    """
+    suite = SensorSuite(model, sensors, x0)
+    x = np.asarray(x0, dtype=float).copy()
+    k = 0
+    samples: list[Sample] = []
+    for s in suite.sample_steps(0, int(k_end)):
+        x = advance(model, x, held, k, s, t0, model.params.dt)
+        k = s
+        samples.extend(suite.sample(s, x, held.at(s - 1)))
+    x = advance(model, x, held, k, int(k_end), t0, model.params.dt)
+    return samples, x
