@@ -400,7 +400,7 @@ class RawMessage:
 def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
              namespace: str | None = None, recover: bool | str = 'auto'
              ) -> tuple[list[RawMessage], str]:
-    """Undecoded messages of the known topics ``names`` in timestamp order, and the namespace.
+    """Undecoded messages of the topics ``names`` in timestamp order, and the namespace.
 
     For tools that republish recorded messages unchanged (``uvms_bag_replay``). Raises
     BagError like :func:`open_bag`, also for a topic whose type is not the expected one.
@@ -417,10 +417,10 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
                     _infer_namespace([c.topic for c in reader.connections], custom)
                 wanted = {tp.resolve(n, ns): n for n in names}
                 for conn in reader.connections:
-                    rel = wanted.get(conn.topic)
-                    if rel is not None and conn.msgtype != tp.TOPIC_BY_NAME[rel].msgtype:
+                    spec = tp.TOPIC_BY_NAME.get(wanted.get(conn.topic, ''))
+                    if spec is not None and conn.msgtype != spec.msgtype:
                         raise BagError(f'{path}: topic {conn.topic!r} has type {conn.msgtype},'
-                                       f' expected {tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
+                                       f' expected {spec.msgtype}', path=path)
                 out = [RawMessage(wanted[conn.topic], conn.msgtype, int(t_ns), bytes(raw))
                        for conn, t_ns, raw in _messages(reader, recovered)
                        if conn.topic in wanted]

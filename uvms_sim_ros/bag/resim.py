@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 from uvms_sim_ros.bag.reader import BagData, open_bag, read_raw
+from uvms_sim_ros.bag.sensors import SensorComparison, SensorResim, sensor_params_of
 from uvms_sim_ros.bag.writer import BagRecorder
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
@@ -71,6 +72,8 @@ class ResimResult:
         records: applied_input records used.
         matched: per topic, the re-simulated fields of every recorded message (bag order).
         defaulted: model parameters missing from run_info (older recording), set to defaults.
+        sensors: per recorded sensor topic, how many messages are identical byte for byte.
+        sensor_resim: the re-simulated sensor messages (None without sensors).
 
     """
 
@@ -79,11 +82,18 @@ class ResimResult:
     records: int
     matched: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
     defaulted: list[str] = field(default_factory=list)
+    sensors: list[SensorComparison] = field(default_factory=list)
+    sensor_resim: SensorResim | None = None
 
     @property
     def max_scaled(self) -> float:
         """Largest scaled error over every field."""
         return max((e.max_scaled for e in self.errors), default=0.0)
+
+    @property
+    def sensors_exact(self) -> bool:
+        """Tell whether every recorded sensor message was reproduced byte for byte."""
+        return all(c.identical == c.samples for c in self.sensors)
 
 
 def _scaled(recorded: np.ndarray, sim: np.ndarray, quaternion: bool) -> np.ndarray:
@@ -164,9 +174,22 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
     x = x0.copy()
     u = np.zeros(len(INPUT_NAMES))
     k = 0
-    for s in sorted(out_steps | set(records)):
+    sensor_params = sensor_params_of(info.extra, bag.path)
+    sensors = None
+    sample_at: set[int] = set()
+    if sensor_params is not None and sensor_params.any_enabled:
+        node = info.extra.get('node')
+        prefix = str(node.get('frame_prefix', '')) if isinstance(node, Mapping) else ''
+        sensors = SensorResim(model, sensor_params, x0, prefix)
+        last = max(out_steps | set(records), default=0)
+        sample_at = set(sensors.sample_steps(0, last))
+    for s in sorted(out_steps | set(records) | sample_at):
         x = advance(model, x, held, k, s, t0, dt)
         k = max(k, s)
+        if s in sample_at and sensors is not None:
+            sensors.sample(s, x, u)  # as the loop: at the end of the step, before a reset
+        if s not in out_steps and s not in records:
+            continue
         cands = []
         if s in out_steps:
             cands.append((fields_at(s, x, u), x))
@@ -205,8 +228,9 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
             j = int(np.argmax(sc))
             errors.append(FieldError(name, f, len(steps), float(ab.max()), float(sc[j]),
                                      float(series.stamp[j])))
+    comparisons = sensors.compare(bag.path, bag.namespace) if sensors is not None else []
     return ResimResult(errors=errors, steps=k, records=len(ai), matched=matched,
-                       defaulted=missing)
+                       defaulted=missing, sensors=comparisons, sensor_resim=sensors)
 
 
 def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[str],
@@ -240,9 +264,23 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
                 stamp_ns = int(round(series.stamp[i] * 1e9))
                 rec.write(name, encoder.encode(name, {f: v[i].tolist() for f, v in
                                                       fields.items()}, stamp_ns), t_ns)
+        if result.sensor_resim is not None:
+            recorded, _ = read_raw(bag.path, tuple(result.sensor_resim.messages),
+                                   namespace=bag.namespace)
+            for m in recorded:  # the re-simulated message of the same stamp, at the same time
+                stamp_ns = _stamp_ns(m.data)
+                data = result.sensor_resim.messages[m.topic].get(stamp_ns)
+                if data is not None:
+                    rec.write(m.topic, data, m.t_ns, msgtype=m.msgtype)
     finally:
         rec.close()
     return Path(out)
+
+
+def _stamp_ns(cdr: bytes) -> int:
+    """Header stamp (ns) of a stamped message's CDR bytes (int32 sec, uint32 nanosec)."""
+    sec = int.from_bytes(cdr[4:8], 'little', signed=True)
+    return sec * 1_000_000_000 + int.from_bytes(cdr[8:12], 'little')
 
 
 def _frames(extra: Mapping[str, Any]) -> tuple[str, str]:
@@ -310,7 +348,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     for e in result.errors:
         print(f'{e.topic:20} {e.field:11} {e.samples:7d} {e.max_abs:12.3e} '
               f'{e.max_scaled:10.3e} {e.t_at:10.4f}')
-    ok = result.max_scaled <= args.tol
+    for c in result.sensors:
+        worst = ', '.join(f'{k} {v:.3e}' for k, v in c.max_abs.items())
+        print(f'{c.topic:20} {c.samples:7d} messages, {c.identical} identical byte for byte, '
+              f'{c.missing} not re-simulated; max |error| {worst}')
+    ok = result.max_scaled <= args.tol and result.sensors_exact
     print(f'max scaled error {result.max_scaled:.3e} (tolerance {args.tol:g}): '
           + ('reproduced' if ok else 'NOT reproduced'))
     if args.out:
