@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 import pytest
-from uvms_sim_ros.bag.resim import resimulate, write_resim_bag
 from uvms_sim_ros.bag.reader import open_bag, read_raw
+from uvms_sim_ros.bag.resim import resimulate, write_resim_bag
 from uvms_sim_ros.bag.sensors import read_sensor_series
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.drive import HeldInput
 from uvms_sim_ros.model.rotations import quat_to_rot
 from uvms_sim_ros.model.sensor_params import load_sensor_params, SensorParams

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 from uvms_sim_ros.bag.reader import BagData, open_bag, read_raw
-from uvms_sim_ros.bag.sensors import SensorComparison, SensorResim, sensor_params_of
+from uvms_sim_ros.bag.sensors import sensor_params_of, SensorComparison, SensorResim
 from uvms_sim_ros.bag.writer import BagRecorder
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
