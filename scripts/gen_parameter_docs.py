@@ -4,7 +4,8 @@
 """Write docs/PARAMETERS.md, the parameter reference, from the schemas and the defaults file.
 
 Every ``model.*`` parameter (``uvms_sim_ros.model.params.PARAM_SCHEMA``) and ``node.*``
-parameter (``uvms_sim_ros.sim.config.NODE_SCHEMA``) is declared once, with kind, unit, range
+parameter (``uvms_sim_ros.sim.config.NODE_SCHEMA``) and ``sensors.*`` parameter
+(``uvms_sim_ros.model.sensor_params.SENSOR_SCHEMAS``) is declared once, with kind, unit, range
 and description; the defaults come from ``msg_configs/uvms_sim.params.yaml``. This script is
 the only author of docs/PARAMETERS.md: ``test/test_docs.py`` checks that the file holds exactly
 its output. Usage: ``python scripts/gen_parameter_docs.py > docs/PARAMETERS.md``.
@@ -13,6 +14,7 @@ its output. Usage: ``python scripts/gen_parameter_docs.py > docs/PARAMETERS.md``
 import sys
 
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA
+from uvms_sim_ros.model.sensor_params import load_sensor_params, SEED_SPEC, SENSOR_SCHEMAS
 from uvms_sim_ros.sim.config import load_node_defaults, NODE_SCHEMA
 
 HEADER = """\
@@ -58,11 +60,29 @@ def table(title: str, prefix: str, schema: tuple, defaults: object) -> list[str]
     return lines
 
 
+class _Block:
+    """Attribute access to one sensor block's values (for :func:`table`)."""
+
+    def __init__(self, values: dict) -> None:
+        self.__dict__.update(values)
+
+
 def generate() -> str:
     """Return the whole of docs/PARAMETERS.md."""
     lines = HEADER.rstrip('\n').split('\n')
     lines += table('Model parameters (`model.*`)', 'model.', PARAM_SCHEMA, load_params())
     lines += table('Node parameters (`node.*`)', 'node.', NODE_SCHEMA, load_node_defaults())
+    sensors = load_sensor_params()
+    lines += ['', '## Sensor parameters (`sensors.*`)', '',
+              'One block per sensor, all read-only; measurement equations and noise models: '
+              'docs/MODEL.md §11.']
+    blocks = [('seed', 'sensors.', (SEED_SPEC,), sensors)]
+    blocks += [(f'`sensors.{name}`', f'sensors.{name}.', schema, _Block(sensors[name]))
+               for name, schema in SENSOR_SCHEMAS.items()]
+    for title, prefix, schema, values in blocks:
+        section = table(title, prefix, schema, values)
+        section[1] = f'### {title}'
+        lines += section
     return '\n'.join(lines) + '\n'
 
 

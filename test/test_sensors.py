@@ -1,13 +1,17 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The sensors measure the physics (docs/MODEL.md §11), their noise is as configured, and
-every sensor message is reproduced bit for bit: twice, offline and from a bag."""
+"""Test that the sensors measure the physics (docs/MODEL.md §11).
+
+Also: their noise is as configured, and every sensor message is reproduced bit for bit, twice,
+offline and from a bag.
+"""
 
 import dataclasses
 import math
 
 import numpy as np
 import pytest
+from uvms_sim_ros.bag.compare import main as compare_main
 from uvms_sim_ros.bag.reader import open_bag, read_raw
 from uvms_sim_ros.bag.resim import resimulate, write_resim_bag
 from uvms_sim_ros.bag.sensors import read_sensor_series
@@ -36,7 +40,7 @@ def _sensors(**changes):
 
 
 def _moving():
-    """A model and a state in full motion: translating, rotating about all axes, arm swinging."""
+    """Return a model and a state in full motion: translating, rotating, arm swinging."""
     model = UVMSModel(load_params(overrides={'position0': [0.0, 0.0, -10.0],
                                              'euler0': [0.1, -0.2, 0.3]}))
     x = model.initial_state()
@@ -127,7 +131,7 @@ def test_dvl_without_noise_is_the_velocity_of_its_mount_point(mode):
 
 
 def test_pressure_without_noise_is_hydrostatic():
-    """p = p_atm + rho g depth of the mount point, with the model's rho and g."""
+    """Pressure = p_atm + rho g depth of the mount point, with the model's rho and g."""
     model, x, u = _moving()
     r = np.array([0.2, 0.0, 0.12])
     sensors = _sensors(**NOISE_OFF, **{'pressure.mount_xyz': tuple(r)})
@@ -194,7 +198,7 @@ def test_allan_deviation_of_a_static_imu_matches_noise_density_and_bias_random_w
 
 
 def test_noise_block_equals_sample_by_sample():
-    """n rows at once and n single rows give the same numbers (the node samples one by one)."""
+    """Rows at once and single rows give the same numbers (the node samples one by one)."""
     block = dict(load_sensor_params()['imu'])
     block.update(gyro_bias_instability=1e-3, accel_bias_instability=1e-2)
     a, b = ImuNoise(block, 0.005, 3), ImuNoise(block, 0.005, 3)
@@ -293,7 +297,8 @@ def test_latency_delays_publication_not_the_stamp():
 
 
 @pytest.mark.parametrize('storage', ['mcap'])
-def test_bag_resimulation_reproduces_every_sensor_message_bit_for_bit(tmp_path, storage):
+def test_bag_resimulation_reproduces_every_sensor_message_bit_for_bit(
+        tmp_path, storage, capsys):
     """Recorded with commands and a reset mid-run; uvms_bag_resim rebuilds identical bytes."""
     sensors = _sensors(**{'dvl.dropout_probability': 0.2, 'imu.orientation': True,
                           'imu.orientation_noise': 0.01, 'imu.gyro_bias_instability': 1e-4,
@@ -335,6 +340,13 @@ def test_bag_resimulation_reproduces_every_sensor_message_bit_for_bit(tmp_path, 
     for topic in a:
         np.testing.assert_array_equal(a[topic]['stamp'], b[topic]['stamp'])
     assert a['sensors/pressure']['fluid_pressure'].shape[1] == 1
+    # uvms_bag_compare handles the sensor topics: recorded vs re-simulated, no difference
+    args = [str(tmp_path / 'bag'), str(tmp_path / 'resim'), '--tol', '0', '--topics',
+            'sensors/imu', 'sensors/dvl', 'sensors/pressure', 'sensors/encoders']
+    assert compare_main(args) == 0
+    out = capsys.readouterr().out
+    for name in ('imu_rate', 'imu_accel', 'dvl_velocity', 'pressure', 'encoder_angles'):
+        assert name in out
 
 
 def test_sensor_params_round_trip_through_run_info_form():

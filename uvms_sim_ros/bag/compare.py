@@ -8,7 +8,9 @@ simulation time: B is interpolated linearly (quaternions: normalized linear inte
 with sign continuity) onto A's sample times inside the common time span. Printed per
 quantity: number of compared samples, RMS and maximum of the difference and the time of the
 maximum. The difference is the Euclidean norm of the vector difference (positions in m, joint
-angles in rad) and, for attitudes, the angle of the relative rotation (rad).
+angles in rad) and, for attitudes, the angle of the relative rotation (rad). Runs with sensor
+topics also offer ``imu_rate``, ``imu_accel``, ``dvl_velocity``, ``pressure`` and
+``encoder_angles`` (``--topics sensors/imu ...`` or ``--quantities``).
 
 Exit status: 0 all within tolerance (or no tolerance given), 1 a tolerance is exceeded,
 2 an input cannot be read or the runs do not overlap in time.
@@ -26,6 +28,7 @@ import sys
 
 import numpy as np
 from uvms_sim_ros.bag.reader import open_bag
+from uvms_sim_ros.bag.sensors import read_sensor_series
 from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model.rotations import quat_continuous, quat_xyzw_to_euler, rotation_angle
 from uvms_sim_ros.wire import topics as tp
@@ -60,7 +63,22 @@ QUANTITIES = {q.name: q for q in (
              'vehicle body twist'),
     Quantity('joint_rates', tp.JOINT_STATES.name, ('alpha1_dot', 'alpha2_dot'), 'rad/s',
              'vector', 'joint rates'),
+    # sensor topics (docs/MODEL.md §11): compared when both runs have them
+    Quantity('imu_rate', 'sensors/imu', ('imu_wx', 'imu_wy', 'imu_wz'), 'rad/s', 'vector',
+             'IMU angular velocity'),
+    Quantity('imu_accel', 'sensors/imu', ('imu_fx', 'imu_fy', 'imu_fz'), 'm/s2', 'vector',
+             'IMU specific force'),
+    Quantity('dvl_velocity', 'sensors/dvl', ('dvl_vx', 'dvl_vy', 'dvl_vz'), 'm/s', 'vector',
+             'DVL velocity'),
+    Quantity('pressure', 'sensors/pressure', ('pressure',), 'Pa', 'vector', 'pressure'),
+    Quantity('encoder_angles', 'sensors/encoders', ('enc_joint1', 'enc_joint2', 'enc_motor1',
+                                                    'enc_motor2'), 'rad', 'vector',
+             'encoder angles'),
 )}
+#: sensor quantity -> field of :func:`uvms_sim_ros.bag.sensors.read_sensor_series`
+SENSOR_QUANTITY_FIELDS = {'imu_rate': 'angular_velocity', 'imu_accel': 'linear_acceleration',
+                          'dvl_velocity': 'velocity', 'pressure': 'fluid_pressure',
+                          'encoder_angles': 'position'}
 #: printed (and checked) unless --quantities says otherwise
 DEFAULT_QUANTITIES = ('ee_position', 'position', 'attitude', 'joint_angles')
 
@@ -104,9 +122,15 @@ def _bag_tracks(path: Path, namespace: str | None) -> dict[str, Track]:
               'joint_rates': 'alpha_dot'}
     tracks = {}
     for name, q in QUANTITIES.items():
-        if bag.has(q.topic):
+        if name in fields and bag.has(q.topic):
             series = bag.get(q.topic)
             tracks[name] = _clean(series.stamp, np.asarray(series[fields[name]], dtype=float))
+    if any(t.startswith(tp.resolve('sensors/', bag.namespace)) for t in bag.other_topics):
+        sensors = read_sensor_series(path, bag.namespace)
+        for name, fname in SENSOR_QUANTITY_FIELDS.items():
+            data = sensors.get(QUANTITIES[name].topic)
+            if data is not None:
+                tracks[name] = _clean(data['stamp'], np.asarray(data[fname], dtype=float))
     return tracks
 
 
@@ -264,10 +288,12 @@ def _select(topics: Sequence[str] | None, quantities: Sequence[str] | None) -> l
     chosen = list(quantities or [])
     for topic in topics or ():
         rel = topic.strip('/')
-        names = [n for n in DEFAULT_QUANTITIES if QUANTITIES[n].topic == rel]
+        names = [n for n in (*DEFAULT_QUANTITIES, *SENSOR_QUANTITY_FIELDS)
+                 if QUANTITIES[n].topic == rel]
         if not names:
             raise ValueError(f'--topics {topic!r}: expected one of odom, end_effector/pose, '
-                             'joint_states')
+                             'joint_states, sensors/imu, sensors/dvl, sensors/pressure, '
+                             'sensors/encoders')
         chosen += names
     for name in chosen:
         if name not in QUANTITIES:
@@ -302,7 +328,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--topics', nargs='+', metavar='TOPIC',
                         help='compare only the quantities of these topics: odom (position, '
                              'attitude), end_effector/pose (ee_position), joint_states '
-                             '(joint_angles)')
+                             '(joint_angles), sensors/imu (imu_rate, imu_accel), sensors/dvl, '
+                             'sensors/pressure, sensors/encoders')
     parser.add_argument('--quantities', nargs='+', metavar='Q',
                         help=f'quantities to compare, from {sorted(QUANTITIES)} (default: '
                              f'{" ".join(DEFAULT_QUANTITIES)})')

@@ -120,7 +120,7 @@ class SensorResim:
         self.samples: dict[str, dict[int, Any]] = {t: {} for t in self.messages}
 
     def sample_steps(self, k0: int, k1: int) -> list[int]:
-        """Sample steps in (k0, k1]."""
+        """Return the sample steps in (k0, k1]."""
         return self.suite.sample_steps(k0, k1)
 
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> None:

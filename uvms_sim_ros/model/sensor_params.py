@@ -48,8 +48,9 @@ def _common(sensor: str, rate: str) -> tuple[ParamSpec, ...]:
 
 
 def _mount(sensor: str, rotation: bool = True) -> tuple[ParamSpec, ...]:
-    out = (_spec(sensor, 'mount_xyz', 'float_array', 'm', 'mount point on the hull, '
-                 'base_link (FLU) coordinates', -10.0, 10.0, length=3),)
+    out: tuple[ParamSpec, ...] = (
+        _spec(sensor, 'mount_xyz', 'float_array', 'm', 'mount point on the hull, base_link '
+              '(FLU) coordinates', -10.0, 10.0, length=3),)
     if rotation:
         out += (_spec(sensor, 'mount_rpy', 'float_array', 'rad', 'sensor frame orientation '
                       'in base_link: roll, pitch, yaw (R = Rz Ry Rx, body <- sensor)',
@@ -246,4 +247,3 @@ def load_sensor_params(path: str | Path | None = None) -> SensorParams:
 def sensor_period_steps(dt: float, rate: float, sensor: str) -> int:
     """Physics steps between two samples of ``sensor`` (ConfigError if not a whole number)."""
     return steps_per_period(dt, 1.0 / rate, f"parameter 'sensors.{sensor}.rate' = {rate:g} Hz")
-

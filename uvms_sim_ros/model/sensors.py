@@ -230,7 +230,7 @@ class SensorSuite:
         self._enc_prev = encoder_angles(np.asarray(x0, dtype=float), *self._enc_args)
 
     def sample_steps(self, k0: int, k1: int) -> list[int]:
-        """Steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
+        """Return the steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
         steps: set[int] = set()
         for s in self.enabled:
             n = self.period[s]

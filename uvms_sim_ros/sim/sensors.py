@@ -47,7 +47,7 @@ class SensorStream:
         self.samples = 0
 
     def sample_steps(self, k0: int, n: int) -> list[int]:
-        """Steps in (k0, k0 + n] at which a sensor samples."""
+        """Return the steps in (k0, k0 + n] at which a sensor samples."""
         return self.suite.sample_steps(k0, k0 + n)
 
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> None:

@@ -1,0 +1,96 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The node's sensor topics over DDS: types, frames, simulation-time stamps, rates, errors."""
+
+import os
+import threading
+import time
+
+from geometry_msgs.msg import TwistWithCovarianceStamped
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.ros.node import UVMSSimNode
+
+WAIT = 20.0
+DOMAIN = 100 + os.getpid() % 40
+
+TOPICS = {'sensors/imu': Imu, 'sensors/dvl': TwistWithCovarianceStamped,
+          'sensors/pressure': FluidPressure, 'sensors/encoders': JointState}
+
+
+@pytest.fixture(scope='module', autouse=True)
+def ros_context():
+    rclpy.init(domain_id=DOMAIN)
+    yield
+    rclpy.try_shutdown()
+
+
+def wait_until(cond, what):
+    deadline = time.monotonic() + WAIT
+    while time.monotonic() < deadline:
+        if cond():
+            return
+        time.sleep(0.005)
+    raise AssertionError(f'timed out after {WAIT} s waiting for {what}')
+
+
+def test_sensor_topics_are_published_at_their_rates_with_simulation_stamps():
+    """All four sensors on: each on its topic, its frame, stamps on its own sample grid."""
+    overrides = {'node.real_time_factor': 0.0, 'node.duration': 1.0,
+                 'node.frame_prefix': 'uvms1/', 'sensors.imu.orientation': True,
+                 **{f'sensors.{s}.enabled': True
+                    for s in ('imu', 'dvl', 'pressure', 'encoders')}}
+    sim = UVMSSimNode(parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
+    client = Node('sensor_client')
+    got = {t: [] for t in TOPICS}
+    for topic, cls in TOPICS.items():
+        client.create_subscription(cls, topic, got[topic].append, QoSProfile(depth=1000))
+    executor = SingleThreadedExecutor()
+    executor.add_node(sim)
+    executor.add_node(client)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    try:
+        thread.start()
+        wait_until(lambda: all(sim.count_subscribers(t) > 0 for t in TOPICS), 'discovery')
+        sim.start()
+        wait_until(sim.loop.finished.is_set, 'the end of the run')
+        wait_until(lambda: len(got['sensors/pressure']) >= 10, 'the pressure samples')
+        wait_until(lambda: len(got['sensors/imu']) >= 150, 'most IMU samples')
+    finally:
+        sim.stop()
+        executor.shutdown(timeout_sec=5.0)
+        thread.join(timeout=5.0)
+        client.destroy_node()
+        sim.destroy_node()
+    imu = got['sensors/imu'][-1]
+    assert imu.header.frame_id == 'uvms1/imu_link'
+    assert imu.linear_acceleration.z == pytest.approx(9.81, abs=0.5)  # +g up, nearly at rest
+    assert imu.orientation.w == pytest.approx(1.0, abs=1e-2)
+    assert got['sensors/dvl'][-1].header.frame_id == 'uvms1/dvl_link'
+    assert got['sensors/pressure'][-1].fluid_pressure == pytest.approx(101325.0, abs=200.0)
+    assert list(got['sensors/encoders'][-1].name) == ['joint1', 'joint2', 'motor1', 'motor2']
+    for topic, period in (('sensors/imu', 0.005), ('sensors/dvl', 0.2),
+                          ('sensors/pressure', 0.1), ('sensors/encoders', 0.01)):
+        stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got[topic]]
+        for t in stamps:
+            assert abs(t / period - round(t / period)) < 1e-6, (topic, t)
+        assert stamps == sorted(stamps) and stamps[-1] <= 1.0 + 1e-9
+
+
+@pytest.mark.parametrize('overrides, needle', [
+    ({'sensors.imu.rate': 300.0}, "sensors.imu.rate' = 300 Hz"),
+    ({'sensors.imu.rat': 200.0}, "did you mean 'sensors.imu.rate'"),
+    ({'sensors.dvl.mode': 'sideways'}, 'sensors.dvl.mode'),
+])
+def test_bad_sensor_parameters_refuse_to_start(overrides, needle):
+    """A bad sensor parameter names itself; the node does not start."""
+    overrides = {'sensors.imu.enabled': True, **overrides}
+    with pytest.raises(ConfigError, match=needle.replace('.', r'\.')):
+        UVMSSimNode(node_name='uvms_sim_bad_sensors',
+                    parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
