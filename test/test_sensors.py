@@ -204,8 +204,9 @@ def test_noise_block_equals_sample_by_sample():
     a, b = ImuNoise(block, 0.005, 3), ImuNoise(block, 0.005, 3)
     true = np.random.default_rng(0).normal(size=(50, 6))
     whole = a.corrupt(true)
-    rows = [b.corrupt(true[i:i + 1]) for i in range(50)]
-    np.testing.assert_array_equal(whole[0], np.vstack([r[0] for r in rows]))
+    rows = [b.corrupt_one(true[i].tolist()) for i in range(50)]
+    np.testing.assert_array_equal(whole[0], np.array([r[0] for r in rows]))
+    np.testing.assert_array_equal(whole[1], np.array([r[1] for r in rows]))
 
 
 def test_dvl_and_pressure_noise_have_the_configured_variance():

@@ -14,6 +14,9 @@ to everything it publishes, like a real consumer would. Cases:
   (10): achieved speed-up;
 * the same two with recording (``node.record_path``, MCAP) unless ``--no-record``.
 
+``--sensors`` turns on all four sensors at their default rates (IMU 200 Hz, DVL 5 Hz, pressure
+10 Hz, encoders 100 Hz) in every case, and the listener subscribes to their topics too.
+
 Prints a table, optionally writes JSON (``--json``). Example: ``uvms_node_bench --duration 30``.
 """
 
@@ -40,6 +43,8 @@ from uvms_sim_ros.sim.pacing import (
 
 __all__ = ['main', 'run_case']
 
+SENSOR_NAMES = ('imu', 'dvl', 'pressure', 'encoders')
+
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
@@ -59,13 +64,13 @@ def _cpu_seconds(pid: int) -> float:
 class _Listener:
     """Client node: counts the outputs, keeps the last /clock and ~/status."""
 
-    def __init__(self, context: Any) -> None:
+    def __init__(self, context: Any, sensors: bool = False) -> None:
         from diagnostic_msgs.msg import DiagnosticStatus
-        from geometry_msgs.msg import PoseStamped
+        from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
         from nav_msgs.msg import Odometry
         import rclpy
         from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import JointState
+        from sensor_msgs.msg import FluidPressure, Imu, JointState
 
         self.node = rclpy.create_node('uvms_node_bench', context=context)
         self.counts = {'odom': 0, 'joint_states': 0, 'end_effector/pose': 0, '/clock': 0}
@@ -74,6 +79,12 @@ class _Listener:
         for topic, kind in (('odom', Odometry), ('joint_states', JointState),
                             ('end_effector/pose', PoseStamped)):
             self.node.create_subscription(kind, topic, self._counter(topic), 100)
+        if sensors:
+            for topic, kind in (('sensors/imu', Imu), ('sensors/dvl', TwistWithCovarianceStamped),
+                                ('sensors/pressure', FluidPressure),
+                                ('sensors/encoders', JointState)):
+                self.counts[topic] = 0
+                self.node.create_subscription(kind, topic, self._counter(topic), 100)
         self.node.create_subscription(Clock, '/clock', self._on_clock, 100)
         self.node.create_subscription(DiagnosticStatus, 'uvms_sim/status', self._on_status, 10)
 
@@ -92,19 +103,23 @@ class _Listener:
 
 def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
              context: Any, executor: Any, extra: list[str] | None = None,
-             command_rate: float = 0.0) -> dict[str, Any]:
+             command_rate: float = 0.0, sensors: bool = False) -> dict[str, Any]:
     """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures.
 
     ``command_rate`` > 0 also publishes a small ``cmd/wrench`` at that rate (Hz, wall clock)
-    during the measurement, like a controller would.
+    during the measurement, like a controller would; ``sensors`` enables and subscribes to
+    all four sensors.
     """
     args = ['--ros-args', '-p', f'node.real_time_factor:={rtf}']
     if record_dir is not None:
         args += ['-p', f'node.record_path:={record_dir / name}']
     args += extra or []
+    if sensors:
+        for sensor in SENSOR_NAMES:
+            args += ['-p', f'sensors.{sensor}.enabled:=true']
     proc = subprocess.Popen(_sim_command() + args, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    listener = _Listener(context)
+    listener = _Listener(context, sensors)
     executor.add_node(listener.node)
     timer = None
     if command_rate > 0.0:
@@ -158,6 +173,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
     wall = wall1 - wall0
     result: dict[str, Any] = {
         'case': name, 'rtf_target': rtf, 'recording': record_dir is not None,
+        'sensors': sensors,
         'command_rate_hz': command_rate,
         'wall_s': round(wall, 3),
         'rtf_achieved': (clock1[1] - clock0[1]) / max(clock1[0] - clock0[0], 1e-9),
@@ -193,7 +209,7 @@ def _cell(r: dict[str, Any], key: str, fmt: str) -> str:
 
 def _table(results: list[dict[str, Any]]) -> str:
     lines = [f'{"case":<14} {"rec":<4} {"RTF":>8} {"CPU":>7} {"p50 ms":>8} {"p99 ms":>8} '
-             f'{"max ms":>8} {"late":>6} {"odom Hz":>8}']
+             f'{"max ms":>8} {"late":>6} {"odom Hz":>8} {"imu Hz":>7}']
     for r in results:
         def f(key: str, fmt: str, r: dict[str, Any] = r) -> str:
             return _cell(r, key, fmt)
@@ -202,7 +218,8 @@ def _table(results: list[dict[str, Any]]) -> str:
             f'{r["rtf_achieved"]:>8.3f} {r["cpu_share_of_one_core"] * 100:>6.1f}% '
             f'{f("lateness_p50_ms", ">8.3f"):>8} {f("lateness_p99_ms", ">8.3f"):>8} '
             f'{f("lateness_max_ms", ">8.3f"):>8} {f("late_ticks", ">6d"):>6} '
-            f'{r["topic_rates_hz"]["odom"]:>8.1f}')
+            f'{r["topic_rates_hz"]["odom"]:>8.1f} '
+            f'{r["topic_rates_hz"].get("sensors/imu", float("nan")):>7.1f}')
     return '\n'.join(lines)
 
 
@@ -221,6 +238,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--fast-publish-rate', type=float, default=0.0,
                     help='node.publish_rate (Hz) of the real_time_factor 0 cases (default: the '
                          'node default, 100)')
+    ap.add_argument('--sensors', action='store_true',
+                    help='enable all four sensors at their default rates in every case')
     ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
     args = ap.parse_args(argv)
 
@@ -245,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
             if rtf == 0.0 and args.fast_publish_rate > 0.0:
                 extra = ['-p', f'node.publish_rate:={args.fast_publish_rate}']
             results.append(run_case(name, duration, rtf, rec, context, executor, extra=extra,
-                                    command_rate=args.command_rate))
+                                    command_rate=args.command_rate, sensors=args.sensors))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
         return 130

@@ -32,7 +32,7 @@ import numpy as np
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.drive import advance, HeldInput
 from uvms_sim_ros.model.model import UVMSModel
-from uvms_sim_ros.model.rotations import euler_to_quat, quat_to_rot
+from uvms_sim_ros.model.rotations import euler_to_quat, quat_to_rot, rot9
 from uvms_sim_ros.model.sensor_params import sensor_period_steps, SensorParams, SENSORS
 
 __all__ = ['SENSOR_IDS', 'ImuNoise', 'Sample', 'SensorSuite', 'dvl_velocity', 'encoder_angles',
@@ -79,6 +79,13 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      aw * bz + ax * by - ay * bx + az * bw])
 
 
+def _cross(a: Any, b: Any) -> tuple[float, float, float]:
+    """Return a x b of two 3-sequences (plain floats: np.cross costs ~20 us a call)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+
 def point_kinematics(x: np.ndarray, xdot: np.ndarray,
                      r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Velocity and acceleration (inertial, body coordinates) of the body point r (m).
@@ -86,10 +93,13 @@ def point_kinematics(x: np.ndarray, xdot: np.ndarray,
     v_P = v + omega x r;  a_P = v_dot + omega x v + omega_dot x r + omega x (omega x r), with
     (v, omega) = nu and (v_dot, omega_dot) = nu_dot from x_dot (docs/MODEL.md eq 11.1).
     """
-    v, w = x[L.X_NU:L.X_NU + 3], x[L.X_NU + 3:L.X_NU + 6]
-    vd, wd = xdot[L.X_NU:L.X_NU + 3], xdot[L.X_NU + 3:L.X_NU + 6]
-    wxr = np.cross(w, r)
-    return v + wxr, vd + np.cross(w, v) + np.cross(wd, r) + np.cross(w, wxr)
+    nu = x[L.X_NU:L.X_NU + 6].tolist()
+    nud = xdot[L.X_NU:L.X_NU + 6].tolist()
+    v, w, vd, wd, rr = nu[:3], nu[3:], nud[:3], nud[3:], r.tolist()
+    wxr = _cross(w, rr)
+    wxv, wdxr, wxwxr = _cross(w, v), _cross(wd, rr), _cross(w, wxr)
+    return (np.array([v[i] + wxr[i] for i in range(3)]),
+            np.array([vd[i] + wxv[i] + wdxr[i] + wxwxr[i] for i in range(3)]))
 
 
 def specific_force(x: np.ndarray, xdot: np.ndarray, r: np.ndarray, g: float) -> np.ndarray:
@@ -97,8 +107,28 @@ def specific_force(x: np.ndarray, xdot: np.ndarray, r: np.ndarray, g: float) -> 
 
     f = a_P - R^T g_W with g_W = (0, 0, -g): +g along the world's up axis at rest.
     """
-    R = quat_to_rot(x[L.Q])
-    return point_kinematics(x, xdot, r)[1] + g * R[2, :]
+    return np.array(_imu_true(x.tolist(), xdot.tolist(), r.tolist(),
+                              (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), g)[3:])
+
+
+def _imu_true(x: list[float], xd: list[float], r: list[float], Rs: tuple[float, ...],
+              g: float) -> tuple[float, ...]:
+    """Angular rate and specific force (eq 11.1) in the sensor frame, as six plain floats.
+
+    ``Rs``: body <- sensor, row major. Plain float arithmetic: the IMU samples at hundreds of
+    Hz inside the loop, where small numpy calls cost more than the arithmetic.
+    """
+    n = L.X_NU
+    v, w, vd, wd = x[n:n + 3], x[n + 3:n + 6], xd[n:n + 3], xd[n + 3:n + 6]
+    wxr = _cross(w, r)
+    wxv, wdxr, wxwxr = _cross(w, v), _cross(wd, r), _cross(w, wxr)
+    R = rot9(x[L.X_QUAT], x[L.X_QUAT + 1], x[L.X_QUAT + 2], x[L.X_QUAT + 3])
+    up = (R[6], R[7], R[8])  # R^T e_z: the world's up axis in body coordinates
+    f = [vd[i] + wxv[i] + wdxr[i] + wxwxr[i] + g * up[i] for i in range(3)]
+    out = []
+    for vec in (w, f):
+        out.extend(Rs[i] * vec[0] + Rs[3 + i] * vec[1] + Rs[6 + i] * vec[2] for i in range(3))
+    return tuple(out)
 
 
 def dvl_velocity(x: np.ndarray, u: np.ndarray, r: np.ndarray, water_track: bool) -> np.ndarray:
@@ -107,7 +137,7 @@ def dvl_velocity(x: np.ndarray, u: np.ndarray, r: np.ndarray, water_track: bool)
     Over ground (bottom track) v + omega x r; relative to the water (water track)
     v - R^T V_c + omega x r with the current V_c (world) of the input u.
     """
-    v = x[L.X_NU:L.X_NU + 3] + np.cross(x[L.X_NU + 3:L.X_NU + 6], r)
+    v = x[L.X_NU:L.X_NU + 3] + np.array(_cross(x[L.X_NU + 3:L.X_NU + 6].tolist(), r.tolist()))
     if water_track:
         v = v - quat_to_rot(x[L.Q]).T @ u[L.U_CURRENT]
     return v
@@ -127,11 +157,12 @@ def encoder_angles(x: np.ndarray, gear_ratio: float, joint_cpr: int,
     Nearest count: q = 2 pi / c round(theta c / (2 pi)); the motor count is taken on the
     motor shaft (beta) and reported on the link side like ``joint_states``.
     """
-    a = x[L.ALPHA]
-    b = x[L.BETA]
+    a1, a2, b1, b2 = x[L.X_ALPHA:L.X_ALPHA + 4].tolist()
     rj = 2.0 * math.pi / joint_cpr
     rm = 2.0 * math.pi / motor_cpr
-    return np.concatenate((np.round(a / rj) * rj, np.round(b / rm) * rm / gear_ratio))
+    # round() is round-half-even, like np.round
+    return np.array([round(a1 / rj) * rj, round(a2 / rj) * rj,
+                     round(b1 / rm) * rm / gear_ratio, round(b2 / rm) * rm / gear_ratio])
 
 
 # ---- noise --------------------------------------------------------------------------------
@@ -169,6 +200,11 @@ class ImuNoise:
         self.rng = _generator(seed, 'imu')
         self.bias = np.zeros(6)
         self.markov: np.ndarray | None = None
+        # plain-float copies for corrupt_one
+        self.bias_l = [0.0] * 6
+        self.walk_l, self.white_l = self.walk.tolist(), self.white.tolist()
+        self.gm_l, self.drive_l = self.gm.tolist(), self.gm_drive.tolist()
+        self.scale_l = self.scale.tolist()
 
     def corrupt(self, true: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Measured values (n, 6) of true values (n, 6), and the attitude errors (n, 3) rad.
@@ -181,6 +217,7 @@ class ImuNoise:
         w = self.rng.standard_normal((n, IMU_DRAWS))
         walk = np.cumsum(np.vstack((self.bias, w[:, 6:12] * self.walk)), axis=0)[1:]
         self.bias = walk[-1].copy()
+        self.bias_l = self.bias.tolist()
         total = walk
         if self.has_gm:
             c = np.empty((n, 6))
@@ -192,6 +229,28 @@ class ImuNoise:
             self.markov = prev
             total = total + c
         return self.scale * true + total + self.white * w[:, :6], self.att * w[:, 18:21]
+
+    def corrupt_one(self, true: Any) -> tuple[list[float], list[float]]:
+        """:meth:`corrupt` of one sample in plain floats: the same operations in the same order,
+        so the same bits (a test checks it), at a third of the cost of the array version.
+        """
+        w = self.rng.standard_normal(IMU_DRAWS).tolist()
+        bias = [self.bias_l[i] + w[6 + i] * self.walk_l[i] for i in range(6)]
+        self.bias_l = bias
+        self.bias = np.array(bias)
+        total = bias
+        if self.has_gm:
+            prev = self.markov
+            if prev is None:
+                c = [self.gm_l[i] * w[12 + i] for i in range(6)]
+            else:
+                pl = prev.tolist()
+                c = [self.phi * pl[i] + self.drive_l[i] * w[12 + i] for i in range(6)]
+            self.markov = np.array(c)
+            total = [bias[i] + c[i] for i in range(6)]
+        sc, wh = self.scale_l, self.white_l
+        meas = [sc[i] * true[i] + total[i] + wh[i] * w[i] for i in range(6)]
+        return meas, [self.att * w[18 + i] for i in range(3)]
 
 
 # ---- the suite ------------------------------------------------------------------------------
@@ -221,6 +280,9 @@ class SensorSuite:
                    for s in ('imu', 'dvl', 'pressure')}
         self._R = {s: mount_rotation(sensors[s]['mount_rpy']) for s in ('imu', 'dvl')}
         self._q_mount = euler_to_quat(*sensors['imu']['mount_rpy'])
+        self._Rs_imu = tuple(self._R['imu'].ravel().tolist())
+        self._r_list = self._r['imu'].tolist()
+        self._g = float(p.g)
         imu = sensors['imu']
         self.imu_noise = ImuNoise(imu, self.period.get('imu', 1) * self.dt, sensors.seed)
         self._rng = {s: _generator(sensors.seed, s) for s in ('dvl', 'pressure')}
@@ -254,19 +316,16 @@ class SensorSuite:
         return out
 
     def _imu(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
-        R = self._R['imu']
-        g = float(self.model.params.g)
-        w_s = R.T @ x[L.X_NU + 3:L.X_NU + 6]
-        f_s = R.T @ specific_force(x, xdot, self._r['imu'], g)
-        meas, att = self.imu_noise.corrupt(np.concatenate((w_s, f_s)))
+        true = _imu_true(x.tolist(), xdot.tolist(), self._r_list, self._Rs_imu, self._g)
+        m, a = self.imu_noise.corrupt_one(true)
         block = self.params['imu']
         noise = self.imu_noise
         if block['orientation']:
             q = quat_mul(x[L.Q], self._q_mount)
-            a = att[0]
-            angle = float(np.linalg.norm(a))
+            angle = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
             if angle > 0.0:
-                dq = np.concatenate(([math.cos(angle / 2)], math.sin(angle / 2) * a / angle))
+                sh = math.sin(angle / 2) / angle
+                dq = np.array([math.cos(angle / 2), sh * a[0], sh * a[1], sh * a[2]])
                 q = quat_mul(q, dq)
             q = q / np.linalg.norm(q)
             if q[0] < 0.0:
@@ -274,7 +333,6 @@ class SensorSuite:
             orient = (float(q[1]), float(q[2]), float(q[3]), float(q[0]), noise.att ** 2)
         else:
             orient = (0.0, 0.0, 0.0, 1.0, -1.0)
-        m = meas[0].tolist()
         return Sample('imu', k, (*orient, *m[:3], float(noise.white[0] ** 2), *m[3:],
                                  float(noise.white[3] ** 2)))
 
