@@ -8,6 +8,7 @@ offline and from a bag.
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -354,3 +355,16 @@ def test_sensor_params_round_trip_through_run_info_form():
     """to_dict / from_dict keep every value (the bag re-simulation reads them back)."""
     sensors = _sensors(**{'imu.mount_xyz': (0.1, 0.2, 0.3), 'seed': 99})
     assert SensorParams.from_dict(sensors.to_dict()) == sensors
+
+
+def test_the_offline_example_of_the_ros_interface_page_runs():
+    """The depth-and-heading example of docs/ROS_INTERFACE.md runs and estimates sensibly."""
+    text = (Path(__file__).parents[1] / 'docs' / 'ROS_INTERFACE.md').read_text()
+    code = text.split('## Sensors', 1)[1].split('```python', 1)[1].split('```', 1)[0]
+    scope = {}
+    exec(compile(code, 'docs/ROS_INTERFACE.md', 'exec'), scope)  # noqa: S102 - our own docs
+    x = scope['x']
+    assert scope['depth'][-1] == pytest.approx(-(x[L.X_POS + 2] + 0.12), abs=0.01)
+    psi = math.atan2(2 * (x[3] * x[6] + x[4] * x[5]), 1 - 2 * (x[5] ** 2 + x[6] ** 2))
+    assert psi > 0.05  # the yaw torque turned it
+    assert scope['heading'][-1] == pytest.approx(psi, abs=0.02)

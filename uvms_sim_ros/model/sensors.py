@@ -125,7 +125,7 @@ def _imu_true(x: list[float], xd: list[float], r: list[float], Rs: tuple[float, 
     R = rot9(x[L.X_QUAT], x[L.X_QUAT + 1], x[L.X_QUAT + 2], x[L.X_QUAT + 3])
     up = (R[6], R[7], R[8])  # R^T e_z: the world's up axis in body coordinates
     f = [vd[i] + wxv[i] + wdxr[i] + wxwxr[i] + g * up[i] for i in range(3)]
-    out = []
+    out: list[float] = []
     for vec in (w, f):
         out.extend(Rs[i] * vec[0] + Rs[3 + i] * vec[1] + Rs[6 + i] * vec[2] for i in range(3))
     return tuple(out)
@@ -231,8 +231,10 @@ class ImuNoise:
         return self.scale * true + total + self.white * w[:, :6], self.att * w[:, 18:21]
 
     def corrupt_one(self, true: Any) -> tuple[list[float], list[float]]:
-        """:meth:`corrupt` of one sample in plain floats: the same operations in the same order,
-        so the same bits (a test checks it), at a third of the cost of the array version.
+        """Return :meth:`corrupt` of one sample (6 floats), computed in plain floats.
+
+        The same operations in the same order, so the same bits (a test checks it), at a
+        third of the cost of the array version.
         """
         w = self.rng.standard_normal(IMU_DRAWS).tolist()
         bias = [self.bias_l[i] + w[6 + i] * self.walk_l[i] for i in range(6)]
