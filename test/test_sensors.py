@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from uvms_sim_ros.bag.compare import main as compare_main
 from uvms_sim_ros.bag.reader import open_bag, read_raw
+from uvms_sim_ros.bag.resim import main as resim_main
 from uvms_sim_ros.bag.resim import resimulate, write_resim_bag
 from uvms_sim_ros.bag.sensors import read_sensor_series
 from uvms_sim_ros.errors import ConfigError
@@ -342,6 +343,8 @@ def test_bag_resimulation_reproduces_every_sensor_message_bit_for_bit(
     for topic in a:
         np.testing.assert_array_equal(a[topic]['stamp'], b[topic]['stamp'])
     assert a['sensors/pressure']['fluid_pressure'].shape[1] == 1
+    assert resim_main([str(tmp_path / 'bag'), '--check']) == 0
+    assert 'sensors/imu' in capsys.readouterr().out
     # uvms_bag_compare handles the sensor topics: recorded vs re-simulated, no difference
     args = [str(tmp_path / 'bag'), str(tmp_path / 'resim'), '--tol', '0', '--topics',
             'sensors/imu', 'sensors/dvl', 'sensors/pressure', 'sensors/encoders']
