@@ -39,6 +39,10 @@ setup(
         # the model document and the other pages that code, messages and --help cite
         *tree_data_files('docs', os.path.join('share', package_name)),
         ('share/' + package_name, ['README.md', 'LICENSE']),
+        # URDF (generated, scripts/gen_urdf.py), launch file, RViz and Foxglove set-ups
+        *tree_data_files('urdf', os.path.join('share', package_name)),
+        *tree_data_files('launch', os.path.join('share', package_name)),
+        *tree_data_files('viz', os.path.join('share', package_name)),
     ],
     python_requires='>=3.10',
     install_requires=[
@@ -48,6 +52,9 @@ setup(
         'rosbags',
         'numba',
         'matplotlib',
+        # an ffmpeg binary for uvms_bag_plot's MP4 (matplotlib's writer needs one; no system
+        # ffmpeg is assumed)
+        'imageio-ffmpeg',
     ],
     extras_require={
         'test': [
@@ -64,6 +71,8 @@ setup(
             'flake8-import-order',
             'flake8-quotes',
             'pydocstyle',
+            # Pinocchio: the independent check of the URDF (kinematics, mass matrix)
+            'pin',
         ],
         'bench': ['mujoco'],
     },
