@@ -94,3 +94,6 @@
       max_torque: 500.0               # live; N m, per component of cmd/wrench torque
       max_motor_torque: 10.0          # live; N m, per element of cmd/motor_torque
       max_current: 5.0                # live; m/s, per component of cmd/current
+      publish_clock: true             # /clock (false or -r /clock:=... for a second simulator)
+      publish_tf: true                # /tf and /tf_static (needs tf2_msgs)
+      marker_rate: 10.0               # Hz of the markers (current, force, EE trail); 0 = off

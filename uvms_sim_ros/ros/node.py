@@ -22,7 +22,7 @@ import os
 import sys
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -30,7 +30,7 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -54,8 +54,15 @@ from uvms_sim_ros.sim.commands import LIMIT_NAMES
 from uvms_sim_ros.sim.config import load_node_defaults
 from uvms_sim_ros.sim.loop import SimulationLoop
 from uvms_sim_ros.sim.recording import NodeRecording
+from uvms_sim_ros.sim.scene import SceneStream
 from uvms_sim_ros.sim.status import StatusReport
 from uvms_sim_ros.wire import topics as tp
+
+try:  # tf2_msgs: on every ROS install; in a wheel venv scripts/setup_env.sh generates it
+    import tf2_msgs.msg  # noqa: F401
+    HAVE_TF2_MSGS = True
+except ImportError:
+    HAVE_TF2_MSGS = False
 
 __all__ = ['UVMSSimNode', 'main']
 
@@ -116,10 +123,20 @@ class UVMSSimNode(Node):
         qos = QoSProfile(depth=10)
         #: topic -> publisher of every output (the loop's streams add theirs in start())
         self._out_pubs = {name: self.create_publisher(cls, name, qos)
-                          for name, cls in _OUTPUT_TYPES.items()}
+                          for name, cls in _OUTPUT_TYPES.items()
+                          if cfg.publish_clock or name != tp.CLOCK.name}
         self._pub_status = self.create_publisher(DiagnosticStatus, '~/status', qos)
+        self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', qos)
+        #: topics published transient local and whether or not anyone subscribes
+        self._latched: set[str] = set()
+        self.get_logger().info('compiling the model (first start only; later starts load the '
+                               'compiled kernels from the cache in about 1 s)...')
         self.loop = loop = SimulationLoop(UVMSModel(self.params), cfg, self._log,
                                           self._publish_outputs, None, self._publish_status)
+        if cfg.publish_tf and not HAVE_TF2_MSGS:
+            self.get_logger().warning('tf2_msgs is not installed: running without /tf and '
+                                      '/tf_static (scripts/setup_env.sh builds it)')
+        loop.streams.append(SceneStream(self.params, cfg, tf=HAVE_TF2_MSGS))
         if cfg.record_path:
             info = NodeRecording.run_info(self.params.to_dict(), loop.x0, loop.dt,
                                           loop.n_steps, self.get_namespace(), cfg.to_dict(),
@@ -150,11 +167,15 @@ class UVMSSimNode(Node):
     def start(self) -> None:
         """Create the publishers of the loop's extra streams; publish x(0); start the loop."""
         qos = QoSProfile(depth=10)
+        latched_qos = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         for stream in self.loop.streams:
+            latched = getattr(stream, 'latched', ())
+            self._latched.update(latched)
             for topic, msgtype in stream.topics:
                 if topic not in self._out_pubs:
                     self._out_pubs[topic] = self.create_publisher(
-                        message_class(msgtype), topic, qos)
+                        message_class(msgtype), topic,
+                        latched_qos if topic in latched else qos)
         self.loop.start()
 
     def stop(self) -> None:
@@ -187,10 +208,11 @@ class UVMSSimNode(Node):
     def _publish_outputs(self, items: Any) -> None:
         """Publish the loop's serialized outputs (a topic nobody subscribes to costs a count)."""
         publishers = self._out_pubs
+        latched = self._latched
         try:
             for topic, cdr in items:
-                pub = publishers[topic]
-                if pub.get_subscription_count():
+                pub = publishers.get(topic)   # None: /clock with node.publish_clock false
+                if pub is not None and (pub.get_subscription_count() or topic in latched):
                     pub.publish(cdr)
         except Exception:  # noqa: BLE001 - the context was shut down under the loop
             if rclpy.ok(context=self.context):
@@ -201,8 +223,12 @@ class UVMSSimNode(Node):
                                message=report.message, hardware_id='uvms_sim',
                                values=[KeyValue(key=k, value=v)
                                        for k, v in report.values.items()])
+        array = DiagnosticArray(status=[msg])
+        array.header.stamp.sec, array.header.stamp.nanosec = divmod(self.loop.t_ns(),
+                                                                    1_000_000_000)
         try:
             self._pub_status.publish(msg)
+            self._pub_diagnostics.publish(array)
         except Exception:  # noqa: BLE001 - context already shut down
             if rclpy.ok(context=self.context):
                 raise

@@ -79,6 +79,16 @@ NODE_SCHEMA: tuple[ParamSpec, ...] = (
     _node('max_current', 'float', 'm/s',
           'largest accepted |current component| on cmd/current (the model allows 5)',
           0.0, 5.0, low_open=True, live=True),
+    # the 3D scene and the clock (docs/ROS_INTERFACE.md "Seeing the UVMS")
+    _node('publish_clock', 'bool', '',
+          'publish /clock; false for every simulator but one when several share a ROS '
+          'graph (or remap: -r /clock:=/uvms2/clock)'),
+    _node('publish_tf', 'bool', '',
+          'publish /tf (world -> base_link -> link1 -> link2 every output tick) and '
+          '/tf_static (link2 -> end_effector); needs tf2_msgs'),
+    _node('marker_rate', 'float', 'Hz',
+          'rate (simulation time) of the markers: current, commanded force, end-effector '
+          'trail; 0: no markers', 0.0, 1000.0),
 )
 
 NODE_SCHEMA_BY_NAME: dict[str, ParamSpec] = {s.name: s for s in NODE_SCHEMA}
@@ -105,6 +115,9 @@ class NodeConfig:
     max_torque: float
     max_motor_torque: float
     max_current: float
+    publish_clock: bool
+    publish_tf: bool
+    marker_rate: float
 
     def __post_init__(self) -> None:
         """Validate every field against :data:`NODE_SCHEMA`."""
