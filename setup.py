@@ -92,6 +92,7 @@ setup(
             'uvms_benchmark = uvms_sim_ros.bench.model_bench:main',
             'uvms_node_bench = uvms_sim_ros.bench.node_bench:main',
             'uvms_demo = uvms_sim_ros.ros.demo_run:main',
+            'uvms_bag_plot = uvms_sim_ros.bag.plot:main',
         ],
     },
 )

@@ -59,7 +59,7 @@ def _cpu_seconds(pid: int) -> float:
 class _Listener:
     """Client node: counts the outputs, keeps the last /clock and ~/status."""
 
-    def __init__(self, context: Any) -> None:
+    def __init__(self, context: Any, scene: bool = False) -> None:
         from diagnostic_msgs.msg import DiagnosticStatus
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import Odometry
@@ -76,6 +76,17 @@ class _Listener:
             self.node.create_subscription(kind, topic, self._counter(topic), 100)
         self.node.create_subscription(Clock, '/clock', self._on_clock, 100)
         self.node.create_subscription(DiagnosticStatus, 'uvms_sim/status', self._on_status, 10)
+        if scene:  # what RViz or Foxglove subscribes to
+            from visualization_msgs.msg import MarkerArray
+            self.node.create_subscription(MarkerArray, 'markers', self._counter('markers'), 10)
+            self.counts['markers'] = 0
+            try:
+                from tf2_msgs.msg import TFMessage
+            except ImportError:
+                pass
+            else:
+                self.node.create_subscription(TFMessage, '/tf', self._counter('/tf'), 100)
+                self.counts['/tf'] = 0
 
     def _counter(self, topic: str) -> Any:
         def cb(msg: Any) -> None:
@@ -92,11 +103,12 @@ class _Listener:
 
 def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
              context: Any, executor: Any, extra: list[str] | None = None,
-             command_rate: float = 0.0) -> dict[str, Any]:
+             command_rate: float = 0.0, scene: bool = False) -> dict[str, Any]:
     """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures.
 
     ``command_rate`` > 0 also publishes a small ``cmd/wrench`` at that rate (Hz, wall clock)
-    during the measurement, like a controller would.
+    during the measurement, like a controller would; ``scene`` also subscribes to /tf and
+    the markers, as a viewer would.
     """
     args = ['--ros-args', '-p', f'node.real_time_factor:={rtf}']
     if record_dir is not None:
@@ -104,7 +116,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
     args += extra or []
     proc = subprocess.Popen(_sim_command() + args, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    listener = _Listener(context)
+    listener = _Listener(context, scene)
     executor.add_node(listener.node)
     timer = None
     if command_rate > 0.0:
@@ -221,6 +233,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--fast-publish-rate', type=float, default=0.0,
                     help='node.publish_rate (Hz) of the real_time_factor 0 cases (default: the '
                          'node default, 100)')
+    ap.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
+                    help='an extra node parameter of every case, e.g. node.publish_tf:=false '
+                         '(repeatable)')
+    ap.add_argument('--scene', action='store_true',
+                    help='also subscribe to /tf and the markers (as RViz or Foxglove would)')
     ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
     args = ap.parse_args(argv)
 
@@ -241,11 +258,11 @@ def main(argv: list[str] | None = None) -> int:
                       ('rtf0_record', args.fast_duration, 0.0, tmp)]
         for name, duration, rtf, rec in cases:
             print(f'[uvms_node_bench] {name}: {duration:g} s ...', flush=True)
-            extra = []
+            extra = [a for p in args.param for a in ('-p', p)]
             if rtf == 0.0 and args.fast_publish_rate > 0.0:
-                extra = ['-p', f'node.publish_rate:={args.fast_publish_rate}']
+                extra += ['-p', f'node.publish_rate:={args.fast_publish_rate}']
             results.append(run_case(name, duration, rtf, rec, context, executor, extra=extra,
-                                    command_rate=args.command_rate))
+                                    command_rate=args.command_rate, scene=args.scene))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
         return 130
