@@ -175,8 +175,8 @@ def render_png(data: BagData, sk: Skeleton, out: Path) -> None:
             for i, c in enumerate(('roll', 'pitch', 'yaw'))]),
         ('joint angles (rad)', [(np.asarray(js['alpha'])[:n, i], f'alpha{i + 1}')
                                 for i in range(2)]),
-        ('end effector (m, world)', [(sk.ee[:, i], c) for i, c in enumerate(('x_e', 'y_e',
-                                                                              'z_e'))]),
+        ('end effector (m, world)',
+         [(sk.ee[:, i], c) for i, c in enumerate(('x_e', 'y_e', 'z_e'))]),
         ('end effector in the body x-z plane (m)', None),
     ]
     for j, (label, series) in enumerate(panels):

@@ -71,8 +71,9 @@ usage: uvms_sim [-h] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] [-r F
 
 The real-time UVMS simulator node: integrates the model (docs/MODEL.md), subscribes to
 cmd/wrench, cmd/motor_torque and cmd/current, publishes joint_states, odom,
-end_effector/pose, /clock and ~/status, serves ~/reset, ~/pause and ~/step, and records a
-rosbag2 bag when node.record_path is set. Runs until Ctrl-C, SIGTERM or node.duration.
+end_effector/pose, /clock, ~/status and /diagnostics, and the 3D scene (robot_description,
+/tf, /tf_static, markers), serves ~/reset, ~/pause and ~/step, and records a rosbag2 bag
+when node.record_path is set. Runs until Ctrl-C, SIGTERM or node.duration.
 
 ROS arguments (after --ros-args):
   -p node.real_time_factor:=0        set one parameter (model.* or node.*)
@@ -80,9 +81,10 @@ ROS arguments (after --ros-args):
                                      share/uvms_sim_ros/msg_configs/uvms_sim.params.yaml)
   -r __ns:=/uvms1                    run in a namespace (relative topics follow it)
   -r /clock:=/uvms1/clock            remap the absolute /clock of a second simulator
+  -p node.publish_clock:=false       or let only one simulator publish /clock
 
 Every parameter, with unit, range and default: docs/PARAMETERS.md; topics, services and
-~/status: docs/ROS_INTERFACE.md. Example:
+~/status: docs/ROS_INTERFACE.md; RViz, Foxglove, launch file: docs/VISUALIZATION.md. Example:
   uvms_sim --ros-args -p node.demo:=true -p node.record_path:=out/run1
 Exit status: 0 clean stop, 1 the loop failed, 2 invalid configuration."""
 
