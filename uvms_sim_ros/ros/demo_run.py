@@ -12,7 +12,8 @@
    simulator's own demo (``node.demo``) with ``node.duration``, no second process;
 3. reads the bag back (:func:`uvms_sim_ros.bag.reader.open_bag`) and draws ``<out>/demo.png``:
    vehicle position, attitude, joint and motor angles, end-effector position and the applied
-   inputs against simulation time; prints a short summary.
+   inputs against simulation time; prints a short summary; with ``--video gif|mp4`` also
+   ``<out>/demo.gif`` or ``.mp4``, the vehicle and the arm in 3D (``uvms_bag_plot``).
 
 Exit code 0 when everything worked; the output of both processes is in ``<out>/*.log``.
 """
@@ -29,6 +30,7 @@ import sys
 import time
 from typing import Any
 
+from uvms_sim_ros.bag.plot import render_video, skeleton
 from uvms_sim_ros.bag.reader import open_bag
 
 __all__ = ['main', 'plot_demo_bag']
@@ -135,6 +137,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--domain', type=int,
                     default=int(os.environ.get('ROS_DOMAIN_ID', '43') or 43),
                     help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 43)')
+    ap.add_argument('--video', choices=('none', 'gif', 'mp4'), default='none',
+                    help='also render demo.gif or demo.mp4 with uvms_bag_plot (3D vehicle and '
+                         'arm, 10 fps; about a minute of rendering)')
     args = ap.parse_args(argv)
 
     out: Path = args.out
@@ -184,6 +189,10 @@ def main(argv: list[str] | None = None) -> int:
           f'{summary["odom_messages"]} odom messages, {summary["applied_inputs"]} input '
           f'changes; final vehicle position ({pos}) m')
     print(f'[uvms_demo] bag: {bag} ({summary["storage"]}), plot: {png}')
+    if args.video != 'none':
+        video = out / f'demo.{args.video}'
+        frames = render_video(skeleton(open_bag(bag)), video, fps=10.0)
+        print(f'[uvms_demo] video: {video} ({frames} frames)')
     return 0
 
 
