@@ -3,8 +3,8 @@
 """Launch the UVMS simulator, optionally with RViz showing the vehicle and the arm.
 
     ros2 launch uvms_sim_ros uvms_sim.launch.py
-    ros2 launch uvms_sim_ros uvms_sim.launch.py namespace:=uvms2 frame_prefix:=uvms2/ \\
-        publish_clock:=false rviz:=false
+    ros2 launch uvms_sim_ros uvms_sim.launch.py namespace:=uvms2 frame_prefix:=uvms2/
+        publish_clock:=false rviz:=false     (one command line)
 
 Arguments: ``namespace`` (of the node and its relative topics), ``params_file`` (a ROS 2
 parameter file, default the installed ``msg_configs/uvms_sim.params.yaml``),

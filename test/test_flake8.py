@@ -18,6 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 def test_flake8():
     from ament_flake8.main import main_with_errors
 
-    paths = [str(REPO / 'uvms_sim_ros'), str(REPO / 'test'), str(REPO / 'setup.py')]
+    paths = [str(REPO / 'uvms_sim_ros'), str(REPO / 'test'), str(REPO / 'setup.py'),
+             str(REPO / 'launch')]
     rc, errors = main_with_errors(argv=paths)
     assert rc == 0, f'Found {len(errors)} code style errors / warnings:\n' + '\n'.join(errors)

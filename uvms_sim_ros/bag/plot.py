@@ -91,8 +91,14 @@ def skeleton(data: BagData) -> Skeleton:
                     world(o1), world(o2), world(tip))
 
 
-def _setup_3d(ax: Any, sk: Skeleton) -> None:
-    centre, half = sk.bounds()
+def _setup_3d(ax: Any, sk: Skeleton, k: int | None = None) -> None:
+    """Set equal axes around every point, or around the vehicle at sample ``k``."""
+    if k is None:
+        centre, half = sk.bounds()
+    else:
+        centre = (sk.hull[0][k] + sk.hull[1][k]) / 2
+        reach = np.linalg.norm(sk.o2[k] - sk.o1[k]) + np.linalg.norm(sk.ee[k] - sk.o2[k])
+        half = 0.5 * float(np.linalg.norm(sk.hull[1][k] - sk.hull[0][k])) + float(reach)
     for set_lim, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         set_lim(c - half, c + half)
     ax.set_xlabel('x (m, E)')
@@ -110,10 +116,11 @@ def _draw(ax: Any, sk: Skeleton, k: int) -> list[Any]:
 
 
 def render_video(sk: Skeleton, out: Path, fps: float = 20.0, speed: float = 1.0,
-                 max_frames: int = 600, dpi: int = 80) -> int:
+                 max_frames: int = 600, dpi: int = 80, follow: bool = True) -> int:
     """Write the 3D animation to ``out`` (.mp4 or .gif); return the number of frames.
 
-    One frame every ``speed / fps`` s of simulation time, at most ``max_frames``.
+    One frame every ``speed / fps`` s of simulation time, at most ``max_frames``; ``follow``
+    keeps the view on the vehicle (else the whole path is in view).
     """
     import matplotlib
     matplotlib.use('Agg')
@@ -135,6 +142,8 @@ def render_video(sk: Skeleton, out: Path, fps: float = 20.0, speed: float = 1.0,
         for a in artists:
             a.remove()
         artists[:] = _draw(ax, sk, int(idx[i]))
+        if follow:
+            _setup_3d(ax, sk, int(idx[i]))
         title.set_text(f't = {t[idx[i]]:.2f} s')
         return artists
 
@@ -216,6 +225,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='simulation seconds per video second (1)')
     parser.add_argument('--max-frames', type=int, default=600,
                         help='at most this many frames (600)')
+    parser.add_argument('--view', choices=('follow', 'scene'), default='follow',
+                        help='video view: follow the vehicle (default) or the whole path')
     parser.add_argument('--namespace', help='namespace of the bag (default: from the bag)')
     args = parser.parse_args(argv)
     if args.fps <= 0 or args.speed <= 0 or args.max_frames < 1:
@@ -235,7 +246,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f'uvms_bag_plot: wrote {png}')
     if args.video != 'none':
         video = out.with_name(f'{out.name}.{args.video}')
-        frames = render_video(sk, video, args.fps, args.speed, args.max_frames)
+        frames = render_video(sk, video, args.fps, args.speed, args.max_frames,
+                              follow=args.view == 'follow')
         print(f'uvms_bag_plot: wrote {video} ({frames} frames, {args.fps:g} fps)')
     return 0
 
