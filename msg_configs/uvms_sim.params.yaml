@@ -94,6 +94,9 @@
       max_torque: 500.0               # live; N m, per component of cmd/wrench torque
       max_motor_torque: 10.0          # live; N m, per element of cmd/motor_torque
       max_current: 5.0                # live; m/s, per component of cmd/current
+      publish_clock: true             # /clock (false or -r /clock:=... for a second simulator)
+      publish_tf: true                # /tf and /tf_static (needs tf2_msgs)
+      marker_rate: 10.0               # Hz of the markers (current, force, EE trail); 0 = off
     sensors:
       # sensor models and noise (uvms_sim_ros/model/sensor_params.py; docs/MODEL.md §11).
       # Rates: 1/rate must be a whole multiple of model.dt. All off by default.
