@@ -27,3 +27,8 @@ check:
      order: [k_m=0, k_m=0.005, k_m=0.01, k_m=0.02]}
   - {name: deviation_order, reference: k_m=0, order: [k_m=0.005, k_m=0.01, k_m=0.02],
      quantities: [x_e, y_e, z_e]}
+  # the pitch follows link 1 with the quasi-static gain k_m / (K_theta + k_m); K_theta =
+  # m_v g (z_b - z_g) = 53.97 x 9.81 x 0.015 N m/rad (Table I). A reversed reaction torque
+  # or a stiffer pitch fail it.
+  - {name: pitch_coupling, variant: k_m=0.02, reference: k_m=0, stiffness: 7.942, rtol: 0.5}
+  - {name: pitch_coupling, variant: k_m=0.005, reference: k_m=0, stiffness: 7.942, rtol: 0.5}

@@ -23,3 +23,5 @@ check:
   - {name: stays, variants: [k_m=0], quantities: [alpha1, alpha2], tol: 1.0e-12}
   - {name: changes, variants: [k_m=0.1], quantities: [alpha1], min_change: 1.0e-3}
   - {name: deviation_order, reference: k_m=0, order: [k_m=0.1], quantities: [x_e, y_e, z_e]}
+  # the spring pulls the unactuated link 1 along with the pitch: d alpha1 -> d theta
+  - {name: link_follows_pitch, variants: [k_m=0.1], rtol: 0.2}

@@ -31,5 +31,6 @@ check:
   # into x_e and y_e alike, so "mainly x_e and z_e" holds in the vehicle frame only.
   - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_e, z_e, y_e], others: [x, y, z],
      min_rms: 1.0e-2}
-  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_eb, z_eb], others: [y_eb, x, y, z],
+  # (y_eb is identically 0 for the planar arm: it is no comparison and is not listed)
+  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_eb, z_eb], others: [x, y, z],
      min_rms: 1.0e-2}

@@ -25,6 +25,6 @@ check:
   - {name: stat_order, stat: change, quantities: [z_e], order: [hydro_on, hydro_off],
      min_ratio: 3.0}
   - {name: changes, variants: [hydro_on], quantities: [y_e], min_change: 1.0e-4}
-  - {name: viv_oscillation, variants: [hydro_on], quantity: y}
+  - {name: viv_frequency, variants: [hydro_on], quantity: y, strouhal: 2.0}
   - {name: transmitted, variants: [hydro_on], quantity: y_e, leader: y, min_ratio: 1.0}
   - {name: terminal_speed, variant: hydro_on, axis: w, force: 1.0, rtol: 0.01}

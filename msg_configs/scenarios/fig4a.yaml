@@ -30,7 +30,8 @@ variants:
 plot:
   quantities: [x_e, z_e]
 check:
+  # at least x3: equal stiffnesses (or stiffnesses a factor 2 apart) fail
   - {name: deviation_order, reference: rigid, order: [k_l=0.6, k_l=0.02],
-     quantities: [x_e, z_e]}
+     quantities: [x_e, z_e], min_ratio: 3.0}
   - {name: deviation_order, reference: rigid_heavy, order: [k_l=0.6_heavy, k_l=0.02_heavy],
-     quantities: [x_e, z_e]}
+     quantities: [x_e, z_e], min_ratio: 3.0}

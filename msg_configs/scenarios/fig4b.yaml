@@ -6,7 +6,9 @@
 # and the gear only changes the torque amplification and the reflected rotor inertia N^2 J_a.
 # Then the claim holds. The hidden variants *_shaft keep c_beta = 0.02 on the motor shaft,
 # reflected as N^2 c_beta (2 N m s/rad at N = 10): the drive is then damped so hard that the
-# transmitted torque DROPS from N = 1 to N = 10 (checked below, reported in docs/SCENARIOS.md).
+# transmitted torque DROPS from N = 1 to N = 10 (checked below, docs/SCENARIOS.md, "Fig 4b: where the motor damping acts").
+# The amplification check compares the transmitted torque with N tau_beta: the paper-literal
+# gearing (gear: paper, eq 16 without 1/N) keeps the N = 1 torque and fails it.
 name: fig4b
 figure: 4b
 title: "Fig. 4b: fixed base, torsional joints k_l = 0.6 N m/rad, gear ratio N = 1, 10, 50"
@@ -34,6 +36,9 @@ variants:
 plot:
   quantities: [x_e, z_e, tau_joint1, tau_joint2]
 check:
-  - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2], order: [N=1, N=10]}
+  - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2], order: [N=1, N=10],
+     min_ratio: 5.0}
+  - {name: amplification, variants: [N=10, N=50], quantities: [tau_joint1, tau_joint2],
+     channels: [tau_beta1, tau_beta2], rtol: 0.15}
   - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2],
      order: [N=10_shaft, N=1_shaft]}

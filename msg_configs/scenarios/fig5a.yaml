@@ -29,6 +29,12 @@ plot:
   quantities: [x_e, z_e]
   hysteresis: true
 check:
-  - {name: deviation_order, reference: rigid, order: [c_j=0.2, c_j=0.1, c_j=0.01]}
+  # each step of c_j changes the response by at least 30 %: at K = 0.6 the steps are 1 %
+  - {name: deviation_order, reference: rigid, order: [c_j=0.2, c_j=0.1, c_j=0.01],
+     min_ratio: 1.3}
   - {name: loop_area_order, order: [c_j=0.2, c_j=0.1, c_j=0.01], omega: 0.5, joint: 1,
      periods: 2.0}
+  # the loops are dissipating hysteresis loops, not a line (sigma = 1) nor an
+  # energy-generating loop (the |z| form of eq 19)
+  - {name: hysteresis_loop, variants: [c_j=0.2, c_j=0.1, c_j=0.01], omega: 0.5, joint: 1,
+     periods: 2.0, min_fill: 0.05}

@@ -20,7 +20,12 @@ variants:
      overrides: {joint: torsional, k_l: 0.6, c_j: 0.0, friction: false}}
   - {name: hysteretic, label: "hysteretic + friction, K = 0.02",
      overrides: {joint: hysteretic, k_l: 0.02, c_j: 0.2, friction: true}}
+  # the same joint without the hysteresis: torsional at the same K, c_j and friction
+  - {name: torsional_same, label: "torsional + friction, k_l = 0.02", plot: false,
+     overrides: {joint: torsional, k_l: 0.02, c_j: 0.2, friction: true}}
 plot:
   quantities: [x_e, z_e]
 check:
   - {name: deviation_order, reference: rigid, order: [torsional, hysteretic], min_ratio: 10.0}
+  # at equal K, c_j and friction the hysteresis itself must change the response
+  - {name: deviation_ratio, a: hysteretic, b: torsional_same, reference: rigid, min_ratio: 0.05}

@@ -25,8 +25,14 @@ check:
   - {name: stays, variants: [U=0.03, U=0.05], quantities: [y, phi, psi, y_e], tol: 0.0}
   # heave and pitch stay ~0: the drag accelerates the vehicle at O_v while the frozen arm
   # payload hangs below it, which pitches the vehicle by a few 1e-4 rad
-  - {name: stays, variants: [U=0.03, U=0.05], quantities: [z, theta], tol: 1.0e-3}
+  - {name: bounded, variants: [U=0.03, U=0.05], quantities: [z], limit: 1.0e-4}
+  - {name: bounded, variants: [U=0.03, U=0.05], quantities: [theta], limit: 1.0e-4,
+     expect: fail,
+     because: "the current's drag acts at O_v while the frozen arm payload hangs below it: the
+       vehicle pitches by 3.3e-4 rad at U = 0.05 m/s, above the 1e-4 bound"}
   - {name: monotonic, variants: [U=0.03, U=0.05], quantity: x}
   - {name: follows, variants: [U=0.03, U=0.05], quantity: x_e, leader: x, rtol: 1.0e-3}
   - {name: approaches, variants: [U=0.03, U=0.05], quantity: u, channel: current_x,
      min_fraction: 0.4}
+  # u(t) against the closed form of the drag-limited acceleration in the current
+  - {name: current_closed_form, variants: [U=0.03, U=0.05], channel: current_x, rtol: 0.02}

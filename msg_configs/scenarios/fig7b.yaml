@@ -20,10 +20,18 @@ variants:
   - {name: V=0.03, label: "V = 0.03 m/s", inputs: {current_y: 0.03}}
   - {name: V=0.05, label: "V = 0.05 m/s", inputs: {current_y: 0.05}}
 plot:
-  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, w]
 check:
   - {name: stat_order, stat: final, quantities: [y], order: [V=0, V=0.03, V=0.05]}
   - {name: monotonic, variants: [V=0.03, V=0.05], quantity: y}
-  - {name: viv_oscillation, variants: [V=0.03, V=0.05], quantity: z}
+  # frequency 2 St U_perp / D from the measured relative speed with Table I's St = 2.0, and the
+  # inertia-limited amplitude rho C_l D^3 L / (8 pi^2 St^2 m_eff) (docs/MODEL.md §5.6)
+  - {name: viv_frequency, variants: [V=0.03, V=0.05], quantity: z, strouhal: 2.0}
+  # the paper's "vibrations increase with V" on the plotted displacement: the inertia-limited
+  # amplitude does not depend on the current speed
+  - {name: stat_order, stat: ptp_detrended, quantities: [z], order: [V=0.03, V=0.05],
+     min_ratio: 1.1, expect: fail,
+     because: "the free hull has no heave stiffness: the VIV displacement amplitude is inertia-limited and
+       independent of the current speed; the VIV velocity grows with it"}
   - {name: stat_order, stat: ptp, quantities: [w], order: [V=0, V=0.03, V=0.05]}
   - {name: transmitted, variants: [V=0.03, V=0.05], quantity: z_e, leader: z}

@@ -16,10 +16,18 @@ variants:
   - {name: W=0.03, label: "W = 0.03 m/s", inputs: {current_z: 0.03}}
   - {name: W=0.05, label: "W = 0.05 m/s", inputs: {current_z: 0.05}}
 plot:
-  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
+  quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, v]
 check:
   - {name: stat_order, stat: final, quantities: [z], order: [W=0, W=0.03, W=0.05]}
   - {name: monotonic, variants: [W=0.03, W=0.05], quantity: z}
-  - {name: viv_oscillation, variants: [W=0.03, W=0.05], quantity: y}
+  # frequency 2 St U_perp / D from the measured relative speed with Table I's St = 2.0, and the
+  # inertia-limited amplitude rho C_l D^3 L / (8 pi^2 St^2 m_eff) (docs/MODEL.md §5.6)
+  - {name: viv_frequency, variants: [W=0.03, W=0.05], quantity: y, strouhal: 2.0}
+  # the paper's "vibrations increase with V" on the plotted displacement: the inertia-limited
+  # amplitude does not depend on the current speed
+  - {name: stat_order, stat: ptp_detrended, quantities: [y], order: [W=0.03, W=0.05],
+     min_ratio: 1.1, expect: fail,
+     because: "the free hull has no sway stiffness: the VIV displacement amplitude is inertia-limited and
+       independent of the current speed; the VIV velocity grows with it"}
   - {name: stat_order, stat: ptp, quantities: [v], order: [W=0, W=0.03, W=0.05]}
   - {name: transmitted, variants: [W=0.03, W=0.05], quantity: y_e, leader: y}

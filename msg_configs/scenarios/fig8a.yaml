@@ -21,7 +21,10 @@ variants:
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
-  - {name: stays, variants: [base], quantities: [y, z, phi, theta, psi, y_e, z_e],
-     relative: [x], tol: 2.0e-3}
+  # out of the plane of symmetry only the VIV lift of the pitch-induced heave acts (5e-5 m)
+  - {name: bounded, variants: [base], quantities: [y, phi, psi, y_e], limit: 1.0e-4}
+  - {name: bounded, variants: [base], quantities: [z, theta, z_e], limit: 1.0e-4, expect: fail,
+     because: "the frozen arm payload below O_v pitches the accelerating vehicle by 4.5 mrad,
+       which heaves it by 9 mm: the surge is not the only motion"}
   - {name: follows, variants: [base], quantity: x_e, leader: x, rtol: 1.0e-3}
   - {name: terminal_speed, variant: base, axis: u, force: 1.0, rtol: 0.01}

@@ -19,6 +19,6 @@ plot:
 check:
   - {name: terminal_speed, variant: base, axis: v, force: 1.0, rtol: 0.01}
   - {name: monotonic, variants: [base], quantity: y}
-  - {name: viv_oscillation, variants: [base], quantity: z}
+  - {name: viv_frequency, variants: [base], quantity: z, strouhal: 2.0}
   - {name: follows, variants: [base], quantity: y_e, leader: y, rtol: 0.01}
   - {name: transmitted, variants: [base], quantity: z_e, leader: z, min_ratio: 0.5}

@@ -19,7 +19,7 @@ plot:
 check:
   - {name: terminal_speed, variant: base, axis: w, force: 1.0, rtol: 0.01}
   - {name: monotonic, variants: [base], quantity: z}
-  - {name: viv_oscillation, variants: [base], quantity: y}
+  - {name: viv_frequency, variants: [base], quantity: y, strouhal: 2.0}
   # the lateral VIV lift at O_v also rolls the vehicle (payload below O_v; the roll mode is
   # near the VIV frequency), so y_e vibrates MORE than y: checked as transmission
   - {name: transmitted, variants: [base], quantity: y_e, leader: y, min_ratio: 1.0}

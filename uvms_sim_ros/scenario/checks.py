@@ -12,13 +12,15 @@ change is meant.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import inspect
 import math
 from typing import Any
 
 import numpy as np
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model import UVMSModel
+from uvms_sim_ros.model.rotations import quat_xyzw_to_rot as _quat_to_rot
 
 # Vehicle pose and twist columns (the "all vehicle states" of Figs 7a and 9).
 VEHICLE_STATES = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'u', 'v', 'w', 'p', 'q', 'r')
@@ -33,6 +35,23 @@ class CheckResult:
     passed: bool
     numbers: Mapping = field(default_factory=dict)
     text: str = ''
+    #: the scenario file's ``expect``: False for a claim the model is known not to reproduce
+    expected: bool = True
+    because: str = ''
+
+    @property
+    def as_expected(self) -> bool:
+        """Return whether the outcome is the one the scenario file declares."""
+        return self.passed == self.expected
+
+    @property
+    def verdict(self) -> str:
+        """Return 'reproduces', 'does not reproduce' or a FAIL naming the surprise."""
+        if self.passed and self.expected:
+            return 'reproduces'
+        if not self.passed and not self.expected:
+            return 'does not reproduce'
+        return 'FAIL' if self.expected else 'FAIL (expected not to reproduce, but passes)'
 
 
 @dataclass(frozen=True)
@@ -106,7 +125,8 @@ def statistic(res, stat: str, quantity: str) -> float:
     """Scalar statistic of one quantity of one run.
 
     stat: rms | max_abs | max | min | ptp | final | change (final - initial) | mean_tail
-    (mean over the last quarter) | max_change (max |q - q(0)|).
+    (mean over the last quarter) | max_change (max |q - q(0)|) | ptp_detrended (peak-to-peak
+    after removing a cubic trend, the oscillation about a drift).
     """
     y = res[quantity]
     if stat == 'rms':
@@ -127,11 +147,13 @@ def statistic(res, stat: str, quantity: str) -> float:
         return float(np.mean(y[_tail(res, 0.25)]))
     if stat == 'max_change':
         return float(np.max(np.abs(y - y[0])))
-    raise ConfigError(f'statistic {stat!r} unknown; expected rms, max_abs, max, min, ptp, '
-                      f'final, change, mean_tail, max_change')
+    if stat == 'ptp_detrended':
+        return float(np.ptp(_detrend(res.t, y)))
+    raise ConfigError(f'statistic {stat!r} unknown; expected one of {list(STATS)}')
 
 
-STATS = ('rms', 'max_abs', 'max', 'min', 'ptp', 'final', 'change', 'mean_tail', 'max_change')
+STATS = ('rms', 'max_abs', 'max', 'min', 'ptp', 'final', 'change', 'mean_tail', 'max_change',
+         'ptp_detrended')
 
 
 def _ordered(values: Sequence[float], min_ratio: float) -> bool:
@@ -485,4 +507,321 @@ def differ_mainly_in(run, a: str, b: str, main: list, others: list,
 
 def run_checks(run) -> list:
     """Evaluate every check of ``run.scenario`` on ``run``; return the CheckResults."""
-    return [CHECKS[spec.name].fn(run, **dict(spec.params)) for spec in run.scenario.checks]
+    out = []
+    for spec in run.scenario.checks:
+        res = CHECKS[spec.name].fn(run, **dict(spec.params))
+        out.append(replace(res, expected=spec.expect == 'pass', because=spec.because))
+    return out
+
+
+# -- checks against independent references (closed forms, estimates, paper constants) -------
+
+def _lstsq_gain(x: np.ndarray, y: np.ndarray) -> float:
+    """Least-squares gain g of y ~ g x through the origin (0 if x is identically 0)."""
+    den = float(np.dot(x, x))
+    return float(np.dot(x, y) / den) if den > 0.0 else 0.0
+
+
+def _within(value: float, target: float, rtol: float) -> bool:
+    """Return True if value is finite and |value - target| <= rtol |target|."""
+    return math.isfinite(value) and abs(value - target) <= rtol * abs(target)
+
+
+@register('variants')
+def amplification(run, variants: list, quantities: list, channels: list,
+                  rtol: float = 0.15, window: float = 0.5) -> CheckResult:
+    """Transmitted torque = N x motor torque (docs/MODEL.md §4, consistent gearing).
+
+    With the link at rest or at a steady rate, the drive transmits tau_n = N (tau_beta,n -
+    c_beta beta_dot_n) ~ N tau_beta,n. The mean of each quantity over the last ``window``
+    fraction of the run is within rtol of N x the mean of its input channel.
+    """
+    numbers = {}
+    passed = True
+    for v in _as_list(variants):
+        res = run[v]
+        tail = _tail(res, window)
+        for q, ch in zip(_as_list(quantities), _as_list(channels)):
+            u = run.scenario.variant(v).inputs[ch].value(res.t[tail])
+            target = res.params.N * float(np.mean(u))
+            meas = float(np.mean(res[q][tail]))
+            numbers[f'mean({q})/(N {ch})[{v}]'] = meas / target if target else math.inf
+            passed = passed and _within(meas, target, rtol)
+    return CheckResult('amplification', passed, numbers,
+                       'transmitted torque / (N x motor torque), mean over the last '
+                       f'{window:g} of the run: ' + ', '.join(
+                           f'{k.split("[")[1][:-1]} {_fmt(x)}' for k, x in numbers.items())
+                       + f' (1 within {rtol:g})')
+
+
+def signed_loop_work(res, joint: int, omega: float, periods: float) -> tuple:
+    """Return (W, W / (ptp delta x ptp Gamma)) over the last ``periods`` periods 2 pi/omega.
+
+    W = ∮ Gamma d delta / periods (N m rad) is the work done on the spring element per cycle:
+    positive for a dissipating (passive) hysteresis, about 0 for an elastic spring, negative
+    for an energy-generating element. The second number is W relative to the bounding box of
+    the loop (a rectangle gives 1, an ellipse pi/4, a line 0).
+    """
+    t = res.t
+    mask = t >= t[-1] - periods * 2.0 * math.pi / omega - 1e-9
+    d = res[f'delta{joint}'][mask]
+    g = res[f'gamma{joint}'][mask]
+    work = float(np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(d))) / periods
+    box = float(np.ptp(d) * np.ptp(g))
+    return work, (work / box if box > 0.0 else 0.0)
+
+
+@register('variants')
+def hysteresis_loop(run, variants: list, omega: float, joint: int = 1, periods: float = 2.0,
+                    min_fill: float = 0.05) -> CheckResult:
+    """The Γ–δ curve is a dissipating loop, not a line (docs/MODEL.md §4.3, §9.4).
+
+    For every variant the work per cycle ∮ Γ dδ is positive and at least ``min_fill`` of the
+    loop's bounding box ptp δ x ptp Γ: an elastic spring (sigma = 1) encloses only
+    integration residue, an energy-generating element (the |z| form of eq 19) a negative area.
+    """
+    numbers = {}
+    passed = True
+    for v in _as_list(variants):
+        work, fill = signed_loop_work(run[v], joint, omega, periods)
+        numbers[f'work_per_cycle[{v}]'] = work
+        numbers[f'fill[{v}]'] = fill
+        passed = passed and fill >= min_fill
+    return CheckResult('hysteresis_loop', passed, numbers,
+                       f'joint {joint} ∮Γdδ per cycle / bounding box: ' + ', '.join(
+                           f'{v} {_fmt(numbers[f"fill[{v}]"])}' for v in _as_list(variants))
+                       + f' (at least {min_fill:g}; elastic 0, energy-generating < 0)')
+
+
+@register('a', 'b', 'reference')
+def deviation_ratio(run, a: str, b: str, reference: str, quantities: list = ('x_e', 'z_e'),
+                    min_ratio: float = 0.05) -> CheckResult:
+    """RMS ||q^a - q^b|| >= min_ratio x RMS ||q^b - q^reference||.
+
+    Fig 6 at equal everything else: a = hysteretic, b = torsional with the same K, c_j and
+    friction, reference = rigid. The hysteresis must change the response by at least
+    min_ratio of the flexible joint's own deviation from rigid.
+    """
+    d_ab = rms_deviation(run[a], run[b], quantities)
+    d_b = rms_deviation(run[b], run[reference], quantities)
+    ratio = d_ab / d_b if d_b > 0 else 0.0
+    numbers = {f'rms_dev[{a} vs {b}]': d_ab, f'rms_dev[{b} vs {reference}]': d_b,
+               'ratio': ratio}
+    return CheckResult('deviation_ratio', ratio >= min_ratio, numbers,
+                       f'RMS ({", ".join(quantities)}) {a} vs {b} {_fmt(d_ab)} m = '
+                       f'{_fmt(ratio)} x {b} vs {reference} {_fmt(d_b)} m '
+                       f'(at least {min_ratio:g})')
+
+
+def _current_body(run, variant: str, res) -> np.ndarray:
+    """Sea current (n, 3) in body coordinates at the sample times (inputs + parameter)."""
+    inputs = run.scenario.variant(variant).inputs
+    world = np.stack([np.broadcast_to(
+        np.asarray(inputs[ch].value(res.t), dtype=float) if ch in inputs else 0.0,
+        res.t.shape) + res.params.current[i]
+        for i, ch in enumerate(('current_x', 'current_y', 'current_z'))], axis=1)
+    q = np.stack([res[c] for c in ('qx', 'qy', 'qz', 'qw')], axis=1)
+    from_body = _rotations(q)
+    return np.einsum('nji,nj->ni', from_body, world)
+
+
+def viv_reference_amplitude(res, strouhal: float) -> float:
+    """Inertia-limited VIV amplitude A = rho C_l D^3 L / (8 pi^2 St^2 m_eff) (m).
+
+    docs/MODEL.md §5.6: the lift 1/2 rho C_l D L U^2 cos(omega t) at omega = 2 pi St U / D
+    on the free, neutral hull of cross-flow mass m_eff (the model's sway mass at t = 0: hull,
+    added mass, arm payload) gives A = F / (m_eff omega^2), whatever U is.
+    """
+    p = res.params
+    m_eff = _sway_mass(p)
+    return p.rho * p.C_l * p.d_v ** 3 * p.l_v / (8.0 * math.pi ** 2 * strouhal ** 2 * m_eff)
+
+
+@register('variants')
+def viv_frequency(run, variants: list, quantity: str, strouhal: float, rtol: float = 0.15,
+                  amplitude_range: list = (0.5, 2.0)) -> CheckResult:
+    """``quantity`` vibrates at f = St U_perp / D with the inertia-limited amplitude.
+
+    Independent of the model's VIV phase state: U_perp(t) is the cross-flow speed of the
+    hull relative to the current, from the sampled body velocities; the predicted number of
+    extrema is ∫ 2 St U_perp / D dt with the paper's ``strouhal`` (Table I), not the model's
+    parameter. The detrended half peak-to-peak must lie within ``amplitude_range`` x
+    :func:`viv_reference_amplitude` (an amplitude floor: round-off never counts as VIV).
+    """
+    numbers = {}
+    passed = True
+    lo, hi = (float(x) for x in amplitude_range)
+    for v in _as_list(variants):
+        res = run[v]
+        cur = _current_body(run, v, res)
+        u_perp = np.hypot(res['v'] - cur[:, 1], res['w'] - cur[:, 2])
+        pred = float(np.trapezoid(2.0 * strouhal * u_perp / res.params.d_v, res.t))
+        meas = oscillation_half_cycles(res.t, res[quantity])
+        amp = 0.5 * float(np.ptp(_detrend(res.t, res[quantity])))
+        ref = viv_reference_amplitude(res, strouhal)
+        err = abs(meas - pred) / max(pred, 1e-12)
+        numbers[f'extrema[{v}]'] = meas
+        numbers[f'predicted[{v}]'] = pred
+        numbers[f'amplitude[{v}]'] = amp
+        numbers[f'amplitude/estimate[{v}]'] = amp / ref
+        passed = passed and pred >= 4.0 and err <= rtol and lo <= amp / ref <= hi
+    return CheckResult('viv_frequency', passed, numbers,
+                       f'{quantity}: extrema vs 2 St U_perp/D integrated (St = {strouhal:g}), '
+                       f'amplitude vs the inertia-limited estimate: ' + ', '.join(
+                           f'{v} {numbers[f"extrema[{v}]"]} vs '
+                           f'{_fmt(numbers[f"predicted[{v}]"])}, '
+                           f'{_fmt(1e3 * numbers[f"amplitude[{v}]"])} mm = '
+                           f'{_fmt(numbers[f"amplitude/estimate[{v}]"])} x estimate'
+                           for v in _as_list(variants))
+                       + f' (within {rtol:g}; amplitude {lo:g}-{hi:g} x)')
+
+
+def surge_closed_form(params, mass: float, current: float, t: np.ndarray) -> np.ndarray:
+    """Surge speed u(t) of a vehicle released at rest in a current U (m/s).
+
+    M du/dt = c s + k s^2 with the slip s = U - u (linear hull damping c, quadratic axial drag
+    k = 1/2 rho C_d,ax pi D^2/4, docs/MODEL.md §5.3-4), s(0) = U:
+    s(t) = c U e^(-c t/M) / (c + k U (1 - e^(-c t/M))).
+    """
+    c = params.hull_damping[0]
+    k = 0.5 * params.rho * params.C_d_axial * math.pi * params.d_v ** 2 / 4.0
+    if not params.quadratic_drag:
+        k = 0.0
+    if c == 0.0:
+        s = current / (1.0 + k * current * t / mass)
+    else:
+        e = np.exp(-c * t / mass)
+        s = c * current * e / (c + k * current * (1.0 - e))
+    return current - s
+
+
+@register('variants')
+def current_closed_form(run, variants: list, channel: str, rtol: float = 0.02) -> CheckResult:
+    """Surge speed u(t) follows :func:`surge_closed_form` within rtol x U at every sample.
+
+    M is the vehicle's surge mass at t = 0 (hull, added mass, frozen arm payload). The
+    current speed U is the variant's ``channel`` input.
+    """
+    numbers = {}
+    passed = True
+    for v in _as_list(variants):
+        res = run[v]
+        target = float(run.scenario.variant(v).inputs[channel].value(res.t[-1]))
+        pred = surge_closed_form(res.params, _surge_mass(res.params), target, res.t)
+        err = float(np.max(np.abs(res['u'] - pred))) / target
+        numbers[f'u(T)/U[{v}]'] = float(res['u'][-1] / target)
+        numbers[f'closed_form(T)/U[{v}]'] = float(pred[-1] / target)
+        numbers[f'max|u - closed form|/U[{v}]'] = err
+        passed = passed and err <= rtol
+    return CheckResult('current_closed_form', passed, numbers,
+                       'surge speed vs the closed form of drag-limited acceleration in the '
+                       'current: ' + ', '.join(
+                           f'{v} u(T)/U {_fmt(numbers[f"u(T)/U[{v}]"])} vs '
+                           f'{_fmt(numbers[f"closed_form(T)/U[{v}]"])}, max error '
+                           f'{_fmt(numbers[f"max|u - closed form|/U[{v}]"])} U'
+                           for v in _as_list(variants)) + f' (limit {rtol:g} U)')
+
+
+@register('variant', 'reference')
+def pitch_coupling(run, variant: str, reference: str, stiffness: float,
+                   rtol: float = 0.5) -> CheckResult:
+    """The k_m spring pitches the vehicle towards link 1 with gain k_m / (K_theta + k_m).
+
+    docs/MODEL.md §6 (mode km): the body moment k_m ((alpha1 - alpha1(0)) - theta) on a
+    vehicle with hydrostatic pitch stiffness ``stiffness`` = K_theta = W (z_b - z_g) (N m/rad,
+    the paper's Table I value, given in the file) gives quasi-statically theta = g d alpha1
+    with g = k_m / (K_theta + k_m). The least-squares gain of theta on d alpha1 must be within
+    rtol of g (dynamic amplification near the pitch mode is allowed for). Also reported: the
+    part of the EE deviation from ``reference`` due to the vehicle's own motion.
+    """
+    res, ref = run[variant], run[reference]
+    k_m = res.params.k_m
+    gain = _lstsq_gain(res['alpha1'] - res['alpha1'][0], res['theta'] - res['theta'][0])
+    target = k_m / (stiffness + k_m)
+    total = rms_deviation(res, ref, EE)
+    via_vehicle = _ee_via_vehicle(res, ref)
+    numbers = {'gain': gain, 'quasi_static_gain': target,
+               'gain/quasi_static': gain / target if target else math.inf,
+               'rms_ee_dev': total, 'rms_ee_dev_via_vehicle': via_vehicle}
+    return CheckResult('pitch_coupling', target > 0 and _within(gain, target, rtol), numbers,
+                       f'{variant}: theta / d alpha1 gain {_fmt(gain)} vs k_m/(K_theta + k_m)'
+                       f' = {_fmt(target)} (K_theta {stiffness:g} N m/rad; ratio '
+                       f'{_fmt(numbers["gain/quasi_static"])}, within {rtol:g}); EE deviation '
+                       f'{_fmt(total)} m, of which {_fmt(via_vehicle)} m through the vehicle')
+
+
+@register('variants')
+def link_follows_pitch(run, variants: list, window: float = 0.25,
+                       rtol: float = 0.2) -> CheckResult:
+    """Link 1 is pulled along with the vehicle pitch: d alpha1 -> d theta (mode km).
+
+    The k_m spring's equilibrium is epsilon = d alpha1 - d theta = 0 and nothing else holds
+    the unactuated link statically, so the mean over the last ``window`` of d alpha1 / d theta
+    is within rtol of 1.
+    """
+    numbers = {}
+    passed = True
+    for v in _as_list(variants):
+        res = run[v]
+        tail = _tail(res, window)
+        da = float(np.mean(res['alpha1'][tail] - res['alpha1'][0]))
+        dth = float(np.mean(res['theta'][tail] - res['theta'][0]))
+        ratio = da / dth if dth else 0.0
+        numbers[f'mean d alpha1 / mean d theta[{v}]'] = ratio
+        passed = passed and _within(ratio, 1.0, rtol)
+    return CheckResult('link_follows_pitch', passed, numbers,
+                       f'd alpha1 / d theta over the last {window:g}: ' + ', '.join(
+                           _fmt(x) for x in numbers.values()) + f' (1 within {rtol:g})')
+
+
+@register('variants')
+def bounded(run, variants: list, quantities: list, limit: float) -> CheckResult:
+    """max_t |q(t) - q(0)| <= limit (absolute, in the quantity's unit) for every quantity."""
+    numbers = {}
+    worst, which = 0.0, ''
+    for v in _as_list(variants):
+        for q in _as_list(quantities):
+            dev = statistic(run[v], 'max_change', q)
+            numbers[f'max|d{q}|[{v}]'] = dev
+            if dev >= worst:
+                worst, which = dev, f'{q} in {v}'
+    return CheckResult('bounded', worst <= limit, numbers,
+                       f'largest change of {list(_as_list(quantities))}: {_fmt(worst)} '
+                       f'({which}; limit {_fmt(limit)})')
+
+
+def _rotations(q: np.ndarray) -> np.ndarray:
+    """World<-body rotation matrices (n, 3, 3) of x y z w quaternions (n, 4)."""
+    return _quat_to_rot(q)
+
+
+def _ee_via_vehicle(res, ref) -> float:
+    """RMS of the EE deviation caused by the vehicle pose alone (m).
+
+    p_e = p + R r_eb: the part (p + R r_eb) - (p_ref + R_ref r_eb) with the variant's own
+    body-frame EE r_eb.
+    """
+    r_eb = res.ee_body()
+    q = np.stack([res[c] for c in ('qx', 'qy', 'qz', 'qw')], axis=1)
+    q0 = np.stack([ref[c] for c in ('qx', 'qy', 'qz', 'qw')], axis=1)
+    p = np.stack([res[c] for c in ('x', 'y', 'z')], axis=1)
+    p0 = np.stack([ref[c] for c in ('x', 'y', 'z')], axis=1)
+    d = (p + np.einsum('nij,nj->ni', _rotations(q), r_eb)
+         - p0 - np.einsum('nij,nj->ni', _rotations(q0), r_eb))
+    return float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
+
+
+def _vehicle_mass_matrix(params) -> np.ndarray:
+    """The 6x6 vehicle block of the model's mass matrix at the initial state."""
+    model = UVMSModel(params)
+    return model.mass_matrix(model.initial_state())[:6, :6]
+
+
+def _surge_mass(params) -> float:
+    """Surge mass M_uu (kg) at t = 0."""
+    return float(_vehicle_mass_matrix(params)[0, 0])
+
+
+def _sway_mass(params) -> float:
+    """Cross-flow (sway) mass M_vv (kg) at t = 0."""
+    return float(_vehicle_mass_matrix(params)[1, 1])

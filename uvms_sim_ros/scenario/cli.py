@@ -147,10 +147,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     bar.close()
     for o in outcomes:
         sc = o.run.scenario
-        print(f'Fig. {sc.figure} ({sc.name}): {"PASS" if o.passed else "FAIL"}  '
+        print(f'Fig. {sc.figure} ({sc.name}): {o.verdict}  '
               f'[{o.wall_time:.1f} s]  -> {o.png if not args.no_plot else o.csvs[0].parent}')
         for c in o.checks:
-            print(f'    {"ok  " if c.passed else "FAIL"} {c.name}: {c.text}')
+            mark = 'ok  ' if c.passed else ('no  ' if c.as_expected else 'FAIL')
+            print(f'    {mark} {c.name}: {c.text}')
+            if c.because:
+                print(f'         does not reproduce: {c.because}')
     if args.scenario == 'all':
         rep = write_report(outcomes, args.out / 'report.md')
         print(f'report: {rep}')

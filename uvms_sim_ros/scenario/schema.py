@@ -8,6 +8,7 @@ A scenario file (``msg_configs/scenarios/*.yaml``) has these top-level keys::
     title: "Fig. 4a ..."        # plot title
     figure: "4a"                # figure label in the paper
     claim: "..."                # the paper's claim, in words
+    note: "..."                 # optional caveat (condition, deviation), printed in report.md
     preset: paper               # 'default' or 'paper' (msg_configs/presets/paper.yaml)
     overrides: {k_l: 0.6}       # model parameters (names of uvms_sim_ros.model.PARAM_SCHEMA)
     initial: {alpha: [1.5708, 0]}   # initial-state overrides, see INITIAL_KEYS
@@ -72,10 +73,12 @@ QUANTITIES = {
 PRESETS = ('default', 'paper')
 _NAME_RE = re.compile(r'^[A-Za-z0-9_.=+-]+$')
 
-TOP_KEYS = ('name', 'title', 'figure', 'claim', 'preset', 'overrides', 'initial', 'inputs',
+TOP_KEYS = ('name', 'title', 'figure', 'claim', 'note', 'preset', 'overrides', 'initial', 'inputs',
             'duration', 'output_rate', 'dt', 'variants', 'plot', 'check')
 VARIANT_KEYS = ('name', 'label', 'overrides', 'initial', 'inputs', 'plot')
 PLOT_KEYS = ('quantities', 'hysteresis')
+#: keys of a check entry that are not parameters of the check function
+CHECK_META = ('name', 'expect', 'because')
 
 
 def _at(mapping: Any, key: Any, source: str) -> str:
@@ -150,6 +153,9 @@ class CheckSpec:
 
     name: str
     params: Mapping = field(default_factory=lambda: MappingProxyType({}))
+    #: 'pass', or 'fail' for a claim the model does not reproduce (``because`` says why)
+    expect: str = 'pass'
+    because: str = ''
 
 
 @dataclass(frozen=True)
@@ -184,6 +190,7 @@ class Scenario:
     plot: PlotSpec
     checks: tuple
     source: str = '<string>'
+    note: str = ''
 
     def __post_init__(self) -> None:
         """Validate cross-field constraints."""
@@ -299,13 +306,22 @@ def _checks(raw: Any, source: str, variant_names: tuple, registry: Mapping) -> t
         if name not in registry:
             raise ConfigError(f'{_at(item, "name", source)}check name {name!r} unknown; '
                               f'expected one of {sorted(registry)}')
-        params = {k: v for k, v in item.items() if k != 'name'}
+        params = {k: v for k, v in item.items() if k not in CHECK_META}
+        expect = item.get('expect', 'pass')
+        if expect not in ('pass', 'fail'):
+            raise ConfigError(f'{_at(item, "expect", source)}check {name}: expect = {expect!r}:'
+                              f" expected 'pass' or 'fail'")
+        because = _text(item, 'because', source, f'check {name}: ', '')
+        if expect == 'fail' and not because.strip():
+            raise ConfigError(f'{_at(item, "expect", source)}check {name}: expect: fail needs '
+                              f"'because', the reason the model does not reproduce the claim")
         try:
             registry[name].validate(params, variant_names)
         except ConfigError as exc:
             bad = getattr(exc, 'key', None)
             raise ConfigError(f'{_at(item, bad, source)}check {name}: {exc}') from exc
-        out.append(CheckSpec(str(name), MappingProxyType(params)))
+        out.append(CheckSpec(str(name), MappingProxyType(params), str(expect),
+                             ' '.join(because.split())))
     return tuple(out)
 
 
@@ -383,4 +399,5 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
                     figure=_text(raw, 'figure', source, '', ''),
                     claim=_text(raw, 'claim', source, '', '').strip(), preset=preset,
                     duration=duration, output_rate=rate, dt=dt, variants=tuple(variants),
-                    plot=plot, checks=checks, source=source)
+                    plot=plot, checks=checks, source=source,
+                    note=' '.join(_text(raw, 'note', source, '', '').split()))
