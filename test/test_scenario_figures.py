@@ -35,5 +35,6 @@ def test_figure_claim(name):
     run = run_scenario(sc, duration=min(DURATIONS[name], sc.duration))
     results = run_checks(run)
     assert results, f'{name}: no check'
-    failed = [f'{c.name}: {c.text} {dict(c.numbers)}' for c in results if not c.passed]
-    assert not failed, f'Fig. {sc.figure} claim not reproduced:\n' + '\n'.join(failed)
+    failed = [f'{c.name} ({c.verdict}): {c.text} {dict(c.numbers)}'
+              for c in results if not c.as_expected]
+    assert not failed, f'Fig. {sc.figure} checks not as declared:\n' + '\n'.join(failed)

@@ -173,3 +173,60 @@ def test_missing_file(tmp_path):
     with pytest.raises(ConfigError) as info:
         load_scenario(tmp_path / 'nothere.yaml')
     assert 'nothere.yaml' in str(info.value)
+
+
+def test_unknown_parameter_suggests_the_closest_name_with_line():
+    msg = _bad(GOOD.replace('  coupling: fixed_base', '  coupling: fixed_base\n  bw_sigm: 0.5'))
+    assert "did you mean 'bw_sigma'?" in msg and 'bad.yaml:8:' in msg
+    assert 'PARAM_SCHEMA' not in msg
+    msg = _bad(GOOD.replace('{joint: torsional, k_l: 0.02}', '{joint: torsional, kl: 0.02}'))
+    assert "did you mean 'k_l'?" in msg and 'bad.yaml:16:' in msg
+
+
+def test_unknown_key_and_check_names_suggest_the_closest():
+    assert "did you mean 'duration'?" in _bad(GOOD.replace('duration: 2.0',
+                                                           'duration: 2.0\ndurration: 3.0'))
+    msg = _bad(GOOD.replace('name: deviation_order', 'name: deviation_ordre'))
+    assert "did you mean 'deviation_order'?" in msg and 'bad.yaml:22:' in msg
+    msg = _bad(GOOD.replace('order: [soft]}', 'ordr: [soft]}'))
+    assert "did you mean 'order'?" in msg
+
+
+def test_expect_fail_needs_a_reason():
+    msg = _bad(GOOD.replace('order: [soft]}', 'order: [soft], expect: fail}'))
+    assert "needs 'because'" in msg and 'bad.yaml:22:' in msg
+    assert 'expected' in _bad(GOOD.replace('order: [soft]}', 'order: [soft], expect: maybe}'))
+    sc = loads_scenario(GOOD.replace('order: [soft]}',
+                                     'order: [soft], expect: fail, because: "a reason"}'))
+    assert sc.checks[0].expect == 'fail' and sc.checks[0].because == 'a reason'
+    assert 'expect' not in sc.checks[0].params
+
+
+def test_variant_style_and_separate_panels():
+    sc = loads_scenario(GOOD.replace('{name: rigid, overrides', '{name: rigid, style: dotted, '
+                                     'overrides').replace('quantities: [x_e, z_e]',
+                                                          'quantities: [x_e, z_e]\n'
+                                                          '  separate: [x_e]'))
+    assert sc.variants[0].style == 'dotted' and sc.variants[1].style == ''
+    assert sc.plot.separate == ('x_e',)
+    assert "expected one of ['dashed'" in _bad(GOOD.replace('{name: rigid, overrides',
+                                                            '{name: rigid, style: wavy, '
+                                                            'overrides'))
+    assert 'plot.separate' in _bad(GOOD.replace('quantities: [x_e, z_e]',
+                                                'quantities: [x_e, z_e]\n  separate: [y_e]'))
+
+
+def test_shipped_styles_follow_the_paper():
+    """The line style of every variant the paper describes, as its text names them."""
+    want = {
+        'fig4a': ['dashed', 'dashdot', 'solid'], 'fig4b': ['dashed', 'dotted', 'solid'],
+        'fig5a': ['dashed', 'dotted', 'dashdot', 'solid'], 'fig5b': ['dashed', 'dashdot', 'solid'],
+        'fig6': ['dashed', 'dashdot', 'solid'], 'fig7a': ['dashed', 'dashdot', 'solid'],
+        'fig7b': ['dashed', 'dashdot', 'solid'], 'fig7c': ['dashed', 'dashdot', 'solid'],
+        'fig10': ['solid', 'dashdot', 'dashed', 'dotted'], 'fig11': ['dashed', 'solid'],
+        'fig12': ['dashed', 'solid'], 'fig13a': ['solid', 'dashed'],
+        'fig13b': ['solid', 'dashed'], 'fig13c': ['solid', 'dashed'],
+    }
+    for name, styles in want.items():
+        shown = [v.style for v in load_scenario(name).variants if v.plot]
+        assert shown == styles, name

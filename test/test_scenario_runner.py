@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Offline runner: zero-order hold at the physics step, sampling, CSV, derived quantities."""
 
+from dataclasses import replace
 import io
 
 import numpy as np
@@ -11,6 +12,7 @@ from uvms_sim_ros.model import INPUT_NAMES, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.scenario.checks import run_checks
 from uvms_sim_ros.scenario.cli import main, ProgressBar
 from uvms_sim_ros.scenario.loader import loads_scenario
+from uvms_sim_ros.scenario.report import ScenarioOutcome, write_report
 from uvms_sim_ros.scenario.runner import (
     run_scenario,
     run_variant,
@@ -166,3 +168,39 @@ def test_bag_of_a_variant_resimulates_exactly(tmp_path):
     assert result.steps == res.steps
     assert result.records > 100          # the sine input is recorded at every physics step
     assert result.max_scaled <= 1e-9
+
+
+def test_report_carries_verdicts_reasons_and_notes(tmp_path):
+    text = """\
+name: demo
+figure: x
+claim: a claim
+note: a caveat the reader must see
+preset: paper
+overrides: {coupling: fixed_base}
+inputs: {tau_beta1: 0.1}
+duration: 1.0
+output_rate: 20.0
+variants:
+  - {name: rigid, overrides: {joint: rigid}}
+  - {name: soft, overrides: {joint: torsional, k_l: 0.02}}
+check:
+  - {name: deviation_order, reference: rigid, order: [soft]}
+  - {name: deviation_order, reference: rigid, order: [soft], min_ratio: 2.0}
+  - {name: bounded, variants: [soft], quantities: [x_e], limit: 1.0e-9, expect: fail,
+     because: "the EE moves"}
+"""
+    sc = loads_scenario(text, source='demo.yaml')
+    run = run_scenario(sc)
+    checks = tuple(run_checks(run))
+    assert [c.verdict for c in checks] == ['reproduces', 'reproduces', 'does not reproduce']
+    outcome = ScenarioOutcome(run, checks, tmp_path / 'demo.png', (), 0.1)
+    assert outcome.passed and outcome.verdict == 'reproduces in part'
+    report = write_report([outcome], tmp_path / 'report.md').read_text()
+    assert 'a caveat the reader must see' in report
+    assert 'does not reproduce: the EE moves' in report
+    assert '## Claims table' in report
+    # a declared failure that starts to pass is a failure of the figure
+    bad = ScenarioOutcome(run, (checks[0], replace(checks[2], passed=True)), tmp_path / 'x.png',
+                          (), 0.1)
+    assert not bad.passed and bad.verdict == 'FAIL'

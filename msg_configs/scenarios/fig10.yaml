@@ -16,10 +16,10 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: k_m=0, label: "no coupling (k_m = 0)", overrides: {k_m: 0.0}}
-  - {name: k_m=0.005, label: "k_m = 0.005", overrides: {k_m: 0.005}}
-  - {name: k_m=0.01, label: "k_m = 0.01", overrides: {k_m: 0.01}}
-  - {name: k_m=0.02, label: "k_m = 0.02", overrides: {k_m: 0.02}}
+  - {name: k_m=0, style: solid, label: "no coupling (k_m = 0)", overrides: {k_m: 0.0}}
+  - {name: k_m=0.005, style: dashdot, label: "k_m = 0.005", overrides: {k_m: 0.005}}
+  - {name: k_m=0.01, style: dashed, label: "k_m = 0.01", overrides: {k_m: 0.01}}
+  - {name: k_m=0.02, style: dotted, label: "k_m = 0.02", overrides: {k_m: 0.02}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

@@ -14,8 +14,8 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: k_m=0, label: "no coupling", overrides: {k_m: 0.0}}
-  - {name: k_m=0.1, label: "k_m = 0.1", overrides: {k_m: 0.1}}
+  - {name: k_m=0, style: dashed, label: "no coupling", overrides: {k_m: 0.0}}
+  - {name: k_m=0.1, style: solid, label: "k_m = 0.1", overrides: {k_m: 0.1}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

@@ -14,8 +14,8 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: hydro_on, label: "in water (hydrodynamics on)", overrides: {hydrodynamics: true}}
-  - {name: hydro_off, label: "hydrodynamics off", overrides: {hydrodynamics: false}}
+  - {name: hydro_on, style: solid, label: "in water (hydrodynamics on)", overrides: {hydrodynamics: true}}
+  - {name: hydro_off, style: dashed, label: "hydrodynamics off", overrides: {hydrodynamics: false}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

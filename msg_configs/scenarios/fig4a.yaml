@@ -17,9 +17,9 @@ inputs:
 duration: 30.0
 output_rate: 20.0
 variants:
-  - {name: rigid, label: "rigid", overrides: {joint: rigid}}
-  - {name: k_l=0.02, label: "torsional, k_l = 0.02", overrides: {joint: torsional, k_l: 0.02}}
-  - {name: k_l=0.6, label: "torsional, k_l = 0.6", overrides: {joint: torsional, k_l: 0.6}}
+  - {name: rigid, style: dashed, label: "rigid", overrides: {joint: rigid}}
+  - {name: k_l=0.02, style: dashdot, label: "torsional, k_l = 0.02", overrides: {joint: torsional, k_l: 0.02}}
+  - {name: k_l=0.6, style: solid, label: "torsional, k_l = 0.6", overrides: {joint: torsional, k_l: 0.6}}
   # the same comparison with the geometric (heavy, 16,000 kg/m^3) links of Table I
   - {name: rigid_heavy, label: "rigid, heavy links", plot: false,
      overrides: {joint: rigid, link_buoyancy: geometric}}

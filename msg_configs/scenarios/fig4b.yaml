@@ -28,13 +28,14 @@ inputs:
 duration: 30.0
 output_rate: 20.0
 variants:
-  - {name: N=1, label: "N = 1", overrides: {N: 1.0, c_beta: [0.02, 0.02]}}
-  - {name: N=10, label: "N = 10", overrides: {N: 10.0, c_beta: [2.0e-4, 2.0e-4]}}
-  - {name: N=50, label: "N = 50", overrides: {N: 50.0, c_beta: [8.0e-6, 8.0e-6]}}
+  - {name: N=1, style: dashed, label: "N = 1", overrides: {N: 1.0, c_beta: [0.02, 0.02]}}
+  - {name: N=10, style: dotted, label: "N = 10", overrides: {N: 10.0, c_beta: [2.0e-4, 2.0e-4]}}
+  - {name: N=50, style: solid, label: "N = 50", overrides: {N: 50.0, c_beta: [8.0e-6, 8.0e-6]}}
   - {name: N=1_shaft, label: "N = 1, c_beta on the shaft", plot: false, overrides: {N: 1.0}}
   - {name: N=10_shaft, label: "N = 10, c_beta on the shaft", plot: false, overrides: {N: 10.0}}
 plot:
   quantities: [x_e, z_e, tau_joint1, tau_joint2]
+  separate: [x_e, z_e]     # one panel per gear ratio: overlaid, the fast N = 50 motion hides the rest
 check:
   - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2], order: [N=1, N=10],
      min_ratio: 5.0}

@@ -21,10 +21,10 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: rigid, label: "rigid", overrides: {joint: rigid}}
-  - {name: c_j=0.01, label: "hysteretic, c_j = 0.01", overrides: {c_j: 0.01}}
-  - {name: c_j=0.1, label: "hysteretic, c_j = 0.1", overrides: {c_j: 0.1}}
-  - {name: c_j=0.2, label: "hysteretic, c_j = 0.2", overrides: {c_j: 0.2}}
+  - {name: rigid, style: dashed, label: "rigid", overrides: {joint: rigid}}
+  - {name: c_j=0.01, style: dotted, label: "hysteretic, c_j = 0.01", overrides: {c_j: 0.01}}
+  - {name: c_j=0.1, style: dashdot, label: "hysteretic, c_j = 0.1", overrides: {c_j: 0.1}}
+  - {name: c_j=0.2, style: solid, label: "hysteretic, c_j = 0.2", overrides: {c_j: 0.2}}
 plot:
   quantities: [x_e, z_e]
   hysteresis: true

@@ -19,9 +19,9 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: rigid, label: "rigid", overrides: {joint: rigid, friction: false}}
-  - {name: no_friction, label: "hysteretic, no friction", overrides: {friction: false}}
-  - {name: friction, label: "hysteretic + friction", overrides: {friction: true}}
+  - {name: rigid, style: dashed, label: "rigid", overrides: {joint: rigid, friction: false}}
+  - {name: no_friction, style: dashdot, label: "hysteretic, no friction", overrides: {friction: false}}
+  - {name: friction, style: solid, label: "hysteretic + friction", overrides: {friction: true}}
 plot:
   quantities: [x_e, z_e]
   hysteresis: true

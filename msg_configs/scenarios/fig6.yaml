@@ -15,10 +15,10 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: rigid, label: "rigid", overrides: {joint: rigid, friction: false}}
-  - {name: torsional, label: "torsional, k_l = 0.6",
+  - {name: rigid, style: dashed, label: "rigid", overrides: {joint: rigid, friction: false}}
+  - {name: torsional, style: dashdot, label: "torsional, k_l = 0.6",
      overrides: {joint: torsional, k_l: 0.6, c_j: 0.0, friction: false}}
-  - {name: hysteretic, label: "hysteretic + friction, K = 0.02",
+  - {name: hysteretic, style: solid, label: "hysteretic + friction, K = 0.02",
      overrides: {joint: hysteretic, k_l: 0.02, c_j: 0.2, friction: true}}
   # the same joint without the hysteresis: torsional at the same K, c_j and friction
   - {name: torsional_same, label: "torsional + friction, k_l = 0.02", plot: false,

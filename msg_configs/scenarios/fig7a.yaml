@@ -13,9 +13,9 @@ overrides:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: U=0, label: "U = 0"}
-  - {name: U=0.03, label: "U = 0.03 m/s", inputs: {current_x: 0.03}}
-  - {name: U=0.05, label: "U = 0.05 m/s", inputs: {current_x: 0.05}}
+  - {name: U=0, style: dashed, label: "U = 0"}
+  - {name: U=0.03, style: dashdot, label: "U = 0.03 m/s", inputs: {current_x: 0.03}}
+  - {name: U=0.05, style: solid, label: "U = 0.05 m/s", inputs: {current_x: 0.05}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

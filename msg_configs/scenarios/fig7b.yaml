@@ -16,9 +16,9 @@ overrides:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: V=0, label: "V = 0"}
-  - {name: V=0.03, label: "V = 0.03 m/s", inputs: {current_y: 0.03}}
-  - {name: V=0.05, label: "V = 0.05 m/s", inputs: {current_y: 0.05}}
+  - {name: V=0, style: dashed, label: "V = 0"}
+  - {name: V=0.03, style: dashdot, label: "V = 0.03 m/s", inputs: {current_y: 0.03}}
+  - {name: V=0.05, style: solid, label: "V = 0.05 m/s", inputs: {current_y: 0.05}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, w]
 check:

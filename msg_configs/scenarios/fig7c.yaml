@@ -12,9 +12,9 @@ overrides:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: W=0, label: "W = 0"}
-  - {name: W=0.03, label: "W = 0.03 m/s", inputs: {current_z: 0.03}}
-  - {name: W=0.05, label: "W = 0.05 m/s", inputs: {current_z: 0.05}}
+  - {name: W=0, style: dashed, label: "W = 0"}
+  - {name: W=0.03, style: dashdot, label: "W = 0.03 m/s", inputs: {current_z: 0.03}}
+  - {name: W=0.05, style: solid, label: "W = 0.05 m/s", inputs: {current_z: 0.05}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, v]
 check:

@@ -21,9 +21,9 @@ output_rate: 20.0
 inputs:
   tau_p: 1.0
 variants:
-  - {name: base, label: "tau_p = 1 N m (hull C_A on)",
+  - {name: base, style: solid, label: "tau_p = 1 N m (hull C_A on)",
      overrides: {hull_added_mass_coriolis: true}}
-  - {name: hull_CA_off, label: "paper preset (hull C_A off)"}
+  - {name: hull_CA_off, style: dashed, label: "paper preset (hull C_A off)"}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:

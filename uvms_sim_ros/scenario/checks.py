@@ -18,6 +18,7 @@ import math
 from typing import Any
 
 import numpy as np
+from uvms_sim_ros.config.spec import suggest
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import UVMSModel
 from uvms_sim_ros.model.rotations import quat_xyzw_to_rot as _quat_to_rot
@@ -68,7 +69,8 @@ class CheckDef:
         accepted = list(sig.parameters)[1:]
         for key in params:
             if key not in accepted:
-                exc = ConfigError(f'unknown parameter {key!r}; expected {accepted}')
+                exc = ConfigError(f'unknown parameter {key!r}{suggest(str(key), accepted)}; '
+                                  f'expected {accepted}')
                 exc.key = key
                 raise exc
         for pname, p in list(sig.parameters.items())[1:]:

@@ -147,7 +147,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     bar.close()
     for o in outcomes:
         sc = o.run.scenario
-        print(f'Fig. {sc.figure} ({sc.name}): {o.verdict}  '
+        print(f'Fig. {sc.figure} ({sc.name}): {"PASS" if o.passed else "FAIL"} ({o.verdict})  '
               f'[{o.wall_time:.1f} s]  -> {o.png if not args.no_plot else o.csvs[0].parent}')
         for c in o.checks:
             mark = 'ok  ' if c.passed else ('no  ' if c.as_expected else 'FAIL')

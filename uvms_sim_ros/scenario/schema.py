@@ -17,8 +17,8 @@ A scenario file (``msg_configs/scenarios/*.yaml``) has these top-level keys::
     output_rate: 20.0           # Hz; 1/output_rate must be a whole number of physics steps
     dt: 0.0005                  # optional physics step (s); default: the model's dt_default
     variants:                   # overlaid runs; each merges its overrides on the base ones
-      - {name: rigid, label: "rigid joints", overrides: {joint: rigid}, inputs: {}}
-    plot: {quantities: [x_e, z_e], hysteresis: false}
+      - {name: rigid, label: "rigid joints", overrides: {joint: rigid}, inputs: {}, style: dashed}
+    plot: {quantities: [x_e, z_e], hysteresis: false}   # separate: [x_e]: a panel per variant
     check: {name: deviation_order, reference: rigid, order: [...]}   # or a list of them
 
 Every unknown key and every bad value raises ConfigError naming the key, the value, what
@@ -34,9 +34,11 @@ import re
 from types import MappingProxyType
 from typing import Any
 
+from uvms_sim_ros.config.spec import suggest
 from uvms_sim_ros.config.yaml_io import where
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.layout import INPUT_NAMES
+from uvms_sim_ros.model.params import SCHEMA_BY_NAME
 from uvms_sim_ros.scenario.profiles import profile_from_mapping, ZERO
 
 #: The 11 model inputs, the channels a scenario may drive
@@ -75,8 +77,10 @@ _NAME_RE = re.compile(r'^[A-Za-z0-9_.=+-]+$')
 
 TOP_KEYS = ('name', 'title', 'figure', 'claim', 'note', 'preset', 'overrides', 'initial', 'inputs',
             'duration', 'output_rate', 'dt', 'variants', 'plot', 'check')
-VARIANT_KEYS = ('name', 'label', 'overrides', 'initial', 'inputs', 'plot')
-PLOT_KEYS = ('quantities', 'hysteresis')
+VARIANT_KEYS = ('name', 'label', 'overrides', 'initial', 'inputs', 'plot', 'style')
+#: line styles a variant may ask for (the paper names its curves this way)
+LINE_STYLES = ('dashed', 'dashdot', 'solid', 'dotted')
+PLOT_KEYS = ('quantities', 'hysteresis', 'separate')
 #: keys of a check entry that are not parameters of the check function
 CHECK_META = ('name', 'expect', 'because')
 
@@ -126,8 +130,8 @@ def _check_keys(mapping: Any, allowed: tuple, source: str, ctx: str) -> None:
         raise ConfigError(f'{source}: {ctx}expected a mapping, got {mapping!r}')
     for key in mapping:
         if key not in allowed:
-            raise ConfigError(f'{_at(mapping, key, source)}{ctx}unknown key {key!r}; '
-                              f'expected one of {list(allowed)}')
+            raise ConfigError(f'{_at(mapping, key, source)}{ctx}unknown key {key!r}'
+                              f'{suggest(str(key), allowed)}; expected one of {list(allowed)}')
 
 
 @dataclass(frozen=True)
@@ -136,6 +140,8 @@ class PlotSpec:
 
     quantities: tuple = ('x_e', 'z_e')
     hysteresis: bool = False
+    #: quantities drawn one panel per variant (a row each) instead of overlaid
+    separate: tuple = ()
 
     def __post_init__(self) -> None:
         """Validate quantity names and that there is something to plot."""
@@ -168,6 +174,8 @@ class Variant:
     inputs: Mapping
     initial: Mapping
     plot: bool = True
+    #: one of LINE_STYLES, or '' for the default of its position (plots.STYLES)
+    style: str = ''
 
     def input_profiles(self, channels: tuple = INPUT_CHANNELS) -> tuple:
         """Return one Profile per channel, in ``channels`` order (unspecified = 0)."""
@@ -262,6 +270,10 @@ def _overrides(raw: Any, source: str, ctx: str, validate: Callable) -> dict:
         raise ConfigError(f'{source}: {ctx}overrides: expected a mapping of model parameter '
                           f'names, got {raw!r}')
     for key, value in raw.items():
+        if key not in SCHEMA_BY_NAME:
+            raise ConfigError(f'{_at(raw, key, source)}{ctx}overrides: unknown model parameter '
+                              f'{key!r}{suggest(str(key), SCHEMA_BY_NAME)}; the names are those '
+                              f'of docs/PARAMETERS.md')
         try:
             validate({key: value})
         except ConfigError as exc:
@@ -281,13 +293,18 @@ def _plot(raw: Any, source: str) -> PlotSpec:
     for q in quantities:
         if q not in QUANTITIES:
             raise ConfigError(f'{_at(raw, "quantities", source)}plot.quantities: {q!r} '
-                              f'unknown; expected names out of {list(QUANTITIES)}')
+                              f'unknown{suggest(str(q), QUANTITIES)}; expected names out of '
+                              f'{list(QUANTITIES)}')
     hyst = raw.get('hysteresis', False)
     if not isinstance(hyst, bool):
         raise ConfigError(f'{_at(raw, "hysteresis", source)}plot.hysteresis = {hyst!r}: '
                           f'expected true or false')
+    separate = raw.get('separate', [])
+    if not isinstance(separate, list) or any(q not in quantities for q in separate):
+        raise ConfigError(f'{_at(raw, "separate", source)}plot.separate = {separate!r}: '
+                          f'expected a list of names out of plot.quantities {quantities}')
     try:
-        return PlotSpec(tuple(quantities), hyst)
+        return PlotSpec(tuple(quantities), hyst, tuple(separate))
     except ConfigError as exc:
         raise ConfigError(f'{_at(raw, None, source)}{exc}') from exc
 
@@ -304,7 +321,8 @@ def _checks(raw: Any, source: str, variant_names: tuple, registry: Mapping) -> t
                               f'{sorted(registry)}), got {item!r}')
         name = item['name']
         if name not in registry:
-            raise ConfigError(f'{_at(item, "name", source)}check name {name!r} unknown; '
+            raise ConfigError(f'{_at(item, "name", source)}check name {name!r} unknown'
+                              f'{suggest(str(name), list(registry))}; '
                               f'expected one of {sorted(registry)}')
         params = {k: v for k, v in item.items() if k not in CHECK_META}
         expect = item.get('expect', 'pass')
@@ -386,9 +404,13 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
         if not isinstance(show, bool):
             raise ConfigError(f'{_at(rv, "plot", source)}{ctx}plot = {show!r}: expected true '
                               f'or false')
+        style = _text(rv, 'style', source, ctx, '')
+        if style and style not in LINE_STYLES:
+            raise ConfigError(f'{_at(rv, "style", source)}{ctx}style = {style!r}: expected one '
+                              f'of {list(LINE_STYLES)}')
         variants.append(Variant(vname, _text(rv, 'label', source, ctx, vname),
                                 MappingProxyType(over), MappingProxyType(inputs),
-                                MappingProxyType(init), show))
+                                MappingProxyType(init), show, style))
     names = tuple(v.name for v in variants)
     if len(set(names)) != len(names):
         dup = [n for n in names if names.count(n) > 1][0]
