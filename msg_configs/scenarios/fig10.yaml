@@ -7,6 +7,10 @@ claim: >
   Increasing the coupling coefficient k_m accentuates the transmission of motion from the
   manipulator to the vehicle (pitch), which also makes the end effector deviate from the
   uncoupled response.
+note: >
+  The pitch follows link 1 with the gain of the paper's spring. The EE
+  deviation, though, comes from the same spring acting on link 1 (about 0.1 m); the vehicle's
+  pitch contributes only 0.3 mm of it.
 preset: paper
 overrides:
   coupling: km
@@ -27,8 +31,11 @@ check:
      order: [k_m=0, k_m=0.005, k_m=0.01, k_m=0.02]}
   - {name: deviation_order, reference: k_m=0, order: [k_m=0.005, k_m=0.01, k_m=0.02],
      quantities: [x_e, y_e, z_e]}
-  # the pitch follows link 1 with the quasi-static gain k_m / (K_theta + k_m); K_theta =
+  # the pitch follows link 1 with the gain k_m / |K_theta + k_m - I_theta omega^2| of the pitch
+  # mode driven at omega = 0.5 rad/s; K_theta =
   # m_v g (z_b - z_g) = 53.97 x 9.81 x 0.015 N m/rad (Table I). A reversed reaction torque
   # or a stiffer pitch fail it.
-  - {name: pitch_coupling, variant: k_m=0.02, reference: k_m=0, stiffness: 7.942, rtol: 0.5}
-  - {name: pitch_coupling, variant: k_m=0.005, reference: k_m=0, stiffness: 7.942, rtol: 0.5}
+  - {name: pitch_coupling, variant: k_m=0.02, reference: k_m=0, stiffness: 7.942,
+     omega: 0.5, rtol: 0.3}
+  - {name: pitch_coupling, variant: k_m=0.005, reference: k_m=0, stiffness: 7.942,
+     omega: 0.5, rtol: 0.3}

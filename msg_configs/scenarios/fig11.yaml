@@ -6,6 +6,9 @@ claim: >
   With the coupling k_m the pitch motion of the vehicle changes the response of the end
   effector: without coupling link 1 keeps its angle, with k_m = 0.1 it deviates and the end
   effector moves differently.
+note: >
+  The claim is about the vehicle moving the arm; the k_m reaction on the vehicle (below 1e-3 N
+  m against tau_q = 1 N m) is not observable here and is tested in Fig 10.
 preset: paper
 overrides:
   coupling: km

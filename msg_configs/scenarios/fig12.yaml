@@ -5,6 +5,10 @@ title: "Fig. 12: f = (1, 1, 1) N, tau = (1, 1, 1) N m, tau_beta = 0.01 sin 0.5t;
 claim: >
   For the complete UVMS operation (all vehicle motions and the manipulator driven) the
   responses with (k_m = 0.1) and without coupling differ, mainly in x_e and z_e.
+note: >
+  'Mainly in x_e and z_e' holds in the vehicle frame; in the world frame the yaw torque (3.4
+  turns in 60 s) spreads the difference over x_e and y_e alike. The k_m reaction torque on the
+  vehicle is too small to test here (Fig 10 tests it).
 preset: paper
 overrides:
   coupling: km

@@ -6,6 +6,9 @@ title: "Fig. 13a: pitch torque tau_q = 1 N m, hydrodynamic forces on vs off"
 claim: >
   Without the hydrodynamic forces the pitch motion of the vehicle and the motion of the end
   effector are larger than with them.
+note: >
+  Checked on theta and x_e; z_e is second order in the pitch and mixed with the heave, and is
+  not larger without hydrodynamics (0.0426 vs 0.0432 m).
 preset: paper
 overrides:
   coupling: none

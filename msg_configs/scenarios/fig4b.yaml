@@ -15,6 +15,11 @@ title: "Fig. 4b: fixed base, torsional joints k_l = 0.6 N m/rad, gear ratio N = 
 claim: >
   As the gear ratio increases the response becomes stiffer, manifested in an increase of the
   torque transmitted from the motors to the links (tau_beta1 = tau_beta2 = 0.1 N m).
+note: >
+  Reproduces with c_beta = 0.02 N m s/rad read as damping seen at the link (c_beta / N^2 on
+  the motor shaft). With c_beta on the motor shaft (reflected as N^2 c_beta) the transmitted
+  torque falls with N; with the paper-literal gearing of eq 16 it stays at the N = 1 level
+  (docs/SCENARIOS.md).
 preset: paper
 overrides:
   coupling: fixed_base

@@ -9,6 +9,9 @@ claim: >
   damping c_j changes the response (tau_beta1 = tau_beta2 = 0.01 sin 0.5t N m, no friction).
   Checked: the RMS deviation from rigid is positive and decreases monotonically with c_j, and
   so does the Gamma-delta loop area.
+note: >
+  Reproduces with K = 0.02 N m/rad. At Table I's K = 0.6 the joint mode is never excited and
+  c_j changes the deviation by about 1 %, which the x1.3 margin rejects.
 preset: paper
 overrides:
   coupling: fixed_base

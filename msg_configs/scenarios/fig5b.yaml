@@ -7,6 +7,9 @@ claim: >
   Including the joint friction reduces the amplitudes of the end-effector oscillations and
   increases the deviation of the response from that of rigid joints
   (tau_beta1 = tau_beta2 = 0.01 sin 0.5t N m).
+note: >
+  The effect is modest at Table I's lambda = 0.5 s/rad (peak-to-peak 4 % lower in x_e, 10 % in
+  z_e); the paper's 'significantly' needs a sharp sigmoid (lambda about 100).
 preset: paper
 overrides:
   coupling: fixed_base

@@ -6,6 +6,10 @@ claim: >
   The response with flexible joints modelled with hysteresis and dynamic friction is
   significantly different from those of rigid joints and torsional-spring joints
   (tau_beta1 = tau_beta2 = 0.01 sin 0.5t N m).
+note: >
+  The paper compares hysteresis at K = 0.02 with torsion at K = 0.6; most of that difference
+  is the stiffness. At equal K, c_j and friction the hysteresis changes the response by about
+  10 % of the flexible joint's deviation from rigid (checked, at least 5 %).
 preset: paper
 overrides:
   coupling: fixed_base

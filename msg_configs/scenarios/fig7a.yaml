@@ -6,6 +6,9 @@ title: "Fig. 7a: sea current along i (U = 0, 0.03, 0.05 m/s), coupling neglected
 claim: >
   Without current the vehicle and the manipulator remain stationary. A current along the
   i-axis moves the vehicle, and with it the end effector, only along the i-axis.
+note: >
+  Only x moves exactly: y, phi, psi stay 0, z stays below 1e-4 m, but the pitch reaches 3.3e-4
+  rad (the drag at O_v against the payload below it), above the 1e-4 bound.
 preset: paper
 overrides:
   coupling: none

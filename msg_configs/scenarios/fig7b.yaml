@@ -10,6 +10,10 @@ claim: >
   A current along the j-axis moves the vehicle along j (drag) and makes it oscillate along k
   (vortex-induced vibration); the vibrations increase with V and are transmitted to the end
   effector along k.
+note: >
+  The VIV frequency and the inertia-limited amplitude match the estimates of docs/MODEL.md
+  §5.6. 'The vibrations increase with V' holds for the VIV velocity w (drawn) but not for the
+  plotted displacement z, whose amplitude does not depend on V.
 preset: paper
 overrides:
   coupling: none

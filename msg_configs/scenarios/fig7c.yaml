@@ -6,6 +6,8 @@ title: "Fig. 7c: sea current along k (W = 0, 0.03, 0.05 m/s), VIV along j, coupl
 claim: >
   A current along the k-axis moves the vehicle along k and makes it oscillate along j
   (vortex-induced vibration); the vibrations are transmitted to the end effector along j.
+note: >
+  As Fig 7b: the VIV velocity v grows with W, the displacement amplitude of y does not.
 preset: paper
 overrides:
   coupling: none

@@ -9,6 +9,10 @@ claim: >
   A surge force f_u = 1 N translates the vehicle along the i-axis and, consequently, the end
   effector along i (x_e); nothing else changes. The surge speed tends to the terminal speed
   where drag balances 1 N.
+note: >
+  Nothing leaves the plane of symmetry beyond 1e-4 m, but z and z_e move by 9 mm and theta by
+  4.5 mrad while the vehicle accelerates (the payload below O_v): 'nothing else changes' does
+  not hold within 1e-4.
 preset: paper
 overrides:
   coupling: none

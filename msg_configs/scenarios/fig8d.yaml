@@ -13,6 +13,9 @@ claim: >
   A roll torque tau_p = 1 N m rotates the vehicle about i (phi oscillates about the static
   angle asin(tau/(W z_b)) and settles slowly); the end effector moves along j and k, x_e is
   nearly constant.
+note: >
+  Checked with the hull added-mass Coriolis terms on; the paper preset (drawn dashed) drops
+  them, and then the rolling vehicle sinks by 0.36 m in 60 s, an artefact.
 preset: paper
 overrides:
   coupling: none

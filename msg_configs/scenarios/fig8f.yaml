@@ -9,6 +9,9 @@ claim: >
   A yaw torque tau_r = 1 N m rotates the vehicle about k without bound (no restoring moment);
   the end effector (x_e, y_e) traces a circle of radius s_u = 0.25 m (the paper's "along i
   only" is kinematically impossible and is not tested).
+note: >
+  The paper's 'along i only' is kinematically impossible; the check tests the circle of radius
+  s_u instead.
 preset: paper
 overrides:
   coupling: none

@@ -725,30 +725,34 @@ def current_closed_form(run, variants: list, channel: str, rtol: float = 0.02) -
 
 
 @register('variant', 'reference')
-def pitch_coupling(run, variant: str, reference: str, stiffness: float,
-                   rtol: float = 0.5) -> CheckResult:
-    """The k_m spring pitches the vehicle towards link 1 with gain k_m / (K_theta + k_m).
+def pitch_coupling(run, variant: str, reference: str, stiffness: float, omega: float = 0.0,
+                   rtol: float = 0.3) -> CheckResult:
+    """The k_m spring pitches the vehicle towards link 1 with the gain of a driven pitch mode.
 
     docs/MODEL.md §6 (mode km): the body moment k_m ((alpha1 - alpha1(0)) - theta) on a
-    vehicle with hydrostatic pitch stiffness ``stiffness`` = K_theta = W (z_b - z_g) (N m/rad,
-    the paper's Table I value, given in the file) gives quasi-statically theta = g d alpha1
-    with g = k_m / (K_theta + k_m). The least-squares gain of theta on d alpha1 must be within
-    rtol of g (dynamic amplification near the pitch mode is allowed for). Also reported: the
-    part of the EE deviation from ``reference`` due to the vehicle's own motion.
+    vehicle of hydrostatic pitch stiffness ``stiffness`` = K_theta = W (z_b - z_g) (N m/rad,
+    the paper's Table I value, given in the file) and pitch inertia I_theta (the model's
+    M_qq at t = 0: hull, added mass, frozen payload) gives at the drive frequency ``omega``
+    (rad/s) theta = g d alpha1 with g = k_m / |K_theta + k_m - I_theta omega^2|. The
+    least-squares gain of theta on d alpha1 must be within rtol of g: a reversed reaction
+    torque gives a negative gain, a stiffer pitch a smaller one. Also reported: the part of
+    the EE deviation from ``reference`` due to the vehicle's own motion.
     """
     res, ref = run[variant], run[reference]
     k_m = res.params.k_m
     gain = _lstsq_gain(res['alpha1'] - res['alpha1'][0], res['theta'] - res['theta'][0])
-    target = k_m / (stiffness + k_m)
+    inertia = float(_vehicle_mass_matrix(res.params)[4, 4])
+    target = k_m / abs(stiffness + k_m - inertia * omega ** 2)
     total = rms_deviation(res, ref, EE)
     via_vehicle = _ee_via_vehicle(res, ref)
-    numbers = {'gain': gain, 'quasi_static_gain': target,
-               'gain/quasi_static': gain / target if target else math.inf,
+    numbers = {'gain': gain, 'predicted_gain': target, 'pitch_inertia': inertia,
+               'gain/predicted': gain / target if target else math.inf,
                'rms_ee_dev': total, 'rms_ee_dev_via_vehicle': via_vehicle}
     return CheckResult('pitch_coupling', target > 0 and _within(gain, target, rtol), numbers,
-                       f'{variant}: theta / d alpha1 gain {_fmt(gain)} vs k_m/(K_theta + k_m)'
-                       f' = {_fmt(target)} (K_theta {stiffness:g} N m/rad; ratio '
-                       f'{_fmt(numbers["gain/quasi_static"])}, within {rtol:g}); EE deviation '
+                       f'{variant}: theta / d alpha1 gain {_fmt(gain)} vs k_m/|K_theta + k_m - '
+                       f'I_theta omega^2| = {_fmt(target)} (K_theta {stiffness:g} N m/rad, '
+                       f'I_theta {_fmt(inertia)} kg m^2, omega {omega:g} rad/s; ratio '
+                       f'{_fmt(numbers["gain/predicted"])}, 1 within {rtol:g}); EE deviation '
                        f'{_fmt(total)} m, of which {_fmt(via_vehicle)} m through the vehicle')
 
 
