@@ -221,7 +221,7 @@ def test_shipped_styles_follow_the_paper():
     want = {
         'fig4a': ['dashed', 'dashdot', 'solid'], 'fig4b': ['dashed', 'dotted', 'solid'],
         'fig5a': ['dashed', 'dotted', 'dashdot', 'solid'], 'fig5b': ['dashed', 'dashdot', 'solid'],
-        'fig6': ['dashed', 'dashdot', 'solid'], 'fig7a': ['dashed', 'dashdot', 'solid'],
+        'fig6': ['dashed', 'dashdot', 'solid', 'dotted'], 'fig7a': ['dashed', 'dashdot', 'solid'],
         'fig7b': ['dashed', 'dashdot', 'solid'], 'fig7c': ['dashed', 'dashdot', 'solid'],
         'fig10': ['solid', 'dashdot', 'dashed', 'dotted'], 'fig11': ['dashed', 'solid'],
         'fig12': ['dashed', 'solid'], 'fig13a': ['solid', 'dashed'],

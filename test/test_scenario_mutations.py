@@ -140,7 +140,7 @@ class RotatedLift:
 
 
 def half_current(model, x, rows, t, h):
-    """The model sees half the sea current the scenario declares (a unit or scale error)."""
+    """Halve the sea current the model sees (a unit or scale error in the current input)."""
     rows = rows.copy()
     rows[:, L.U_CURRENT] *= 0.5
     return rows

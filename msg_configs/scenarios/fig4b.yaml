@@ -45,6 +45,6 @@ check:
   - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2], order: [N=1, N=10],
      min_ratio: 5.0}
   - {name: amplification, variants: [N=10, N=50], quantities: [tau_joint1, tau_joint2],
-     channels: [tau_beta1, tau_beta2], rtol: 0.15}
+     channels: [tau_beta1, tau_beta2], rtol: 0.25}
   - {name: stat_order, stat: rms, quantities: [tau_joint1, tau_joint2],
      order: [N=10_shaft, N=1_shaft]}

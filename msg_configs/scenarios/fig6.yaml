@@ -25,7 +25,7 @@ variants:
   - {name: hysteretic, style: solid, label: "hysteretic + friction, K = 0.02",
      overrides: {joint: hysteretic, k_l: 0.02, c_j: 0.2, friction: true}}
   # the same joint without the hysteresis: torsional at the same K, c_j and friction
-  - {name: torsional_same, label: "torsional + friction, k_l = 0.02", plot: false,
+  - {name: torsional_same, style: dotted, label: "torsional + friction, k_l = 0.02",
      overrides: {joint: torsional, k_l: 0.02, c_j: 0.2, friction: true}}
 plot:
   quantities: [x_e, z_e]

@@ -381,7 +381,9 @@ def viv_oscillation(run, variants: list, quantity: str, rtol: float = 0.15) -> C
     """``quantity`` oscillates at the VIV frequency 2 pi St U_perp / D (docs/MODEL.md §5.6).
 
     The number of extrema of the detrended signal equals the phase advance of the integrated
-    VIV phase (phi_vs(T) - phi_vs(0)) / pi within rtol.
+    VIV phase (phi_vs(T) - phi_vs(0)) / pi within rtol. A self-consistency check only (it
+    reads the model's own phase and has no amplitude floor): the shipped figures use
+    :func:`viv_frequency`, which compares with St, the measured speed and an amplitude.
     """
     numbers = {}
     passed = True
@@ -532,13 +534,14 @@ def _within(value: float, target: float, rtol: float) -> bool:
 @register('variants')
 def amplification(run, variants: list, quantities: list, channels: list,
                   rtol: float = 0.15, window: float = 0.5) -> CheckResult:
-    """Transmitted torque = N x motor torque (docs/MODEL.md §4, consistent gearing).
+    """Check the transmitted torque = N x motor torque (docs/MODEL.md §4, consistent gearing).
 
     With the link at rest or at a steady rate, the drive transmits tau_n = N (tau_beta,n -
     c_beta beta_dot_n) ~ N tau_beta,n. The mean of each quantity over the last ``window``
     fraction of the run is within rtol of N x the mean of its input channel.
     """
     numbers = {}
+    parts = []
     passed = True
     for v in _as_list(variants):
         res = run[v]
@@ -547,13 +550,13 @@ def amplification(run, variants: list, quantities: list, channels: list,
             u = run.scenario.variant(v).inputs[ch].value(res.t[tail])
             target = res.params.N * float(np.mean(u))
             meas = float(np.mean(res[q][tail]))
-            numbers[f'mean({q})/(N {ch})[{v}]'] = meas / target if target else math.inf
+            ratio = meas / target if target else math.inf
+            numbers[f'mean({q})/(N {ch})[{v}]'] = ratio
+            parts.append(f'{q} {v} {_fmt(ratio)}')
             passed = passed and _within(meas, target, rtol)
     return CheckResult('amplification', passed, numbers,
                        'transmitted torque / (N x motor torque), mean over the last '
-                       f'{window:g} of the run: ' + ', '.join(
-                           f'{k.split("[")[1][:-1]} {_fmt(x)}' for k, x in numbers.items())
-                       + f' (1 within {rtol:g})')
+                       f'{window:g} of the run: ' + ', '.join(parts) + f' (1 within {rtol:g})')
 
 
 def signed_loop_work(res, joint: int, omega: float, periods: float) -> tuple:
@@ -576,7 +579,7 @@ def signed_loop_work(res, joint: int, omega: float, periods: float) -> tuple:
 @register('variants')
 def hysteresis_loop(run, variants: list, omega: float, joint: int = 1, periods: float = 2.0,
                     min_fill: float = 0.05) -> CheckResult:
-    """The Γ–δ curve is a dissipating loop, not a line (docs/MODEL.md §4.3, §9.4).
+    """Check the Γ–δ curve is a dissipating loop, not a line (docs/MODEL.md §4.3, §9.4).
 
     For every variant the work per cycle ∮ Γ dδ is positive and at least ``min_fill`` of the
     loop's bounding box ptp δ x ptp Γ: an elastic spring (sigma = 1) encloses only
@@ -642,7 +645,7 @@ def viv_reference_amplitude(res, strouhal: float) -> float:
 @register('variants')
 def viv_frequency(run, variants: list, quantity: str, strouhal: float, rtol: float = 0.15,
                   amplitude_range: list = (0.5, 2.0)) -> CheckResult:
-    """``quantity`` vibrates at f = St U_perp / D with the inertia-limited amplitude.
+    """Check ``quantity`` vibrates at f = St U_perp / D with the inertia-limited amplitude.
 
     Independent of the model's VIV phase state: U_perp(t) is the cross-flow speed of the
     hull relative to the current, from the sampled body velocities; the predicted number of
@@ -727,7 +730,7 @@ def current_closed_form(run, variants: list, channel: str, rtol: float = 0.02) -
 @register('variant', 'reference')
 def pitch_coupling(run, variant: str, reference: str, stiffness: float, omega: float = 0.0,
                    rtol: float = 0.3) -> CheckResult:
-    """The k_m spring pitches the vehicle towards link 1 with the gain of a driven pitch mode.
+    """Check the k_m spring pitches the vehicle towards link 1 as a driven pitch mode would.
 
     docs/MODEL.md §6 (mode km): the body moment k_m ((alpha1 - alpha1(0)) - theta) on a
     vehicle of hydrostatic pitch stiffness ``stiffness`` = K_theta = W (z_b - z_g) (N m/rad,
@@ -759,7 +762,7 @@ def pitch_coupling(run, variant: str, reference: str, stiffness: float, omega: f
 @register('variants')
 def link_follows_pitch(run, variants: list, window: float = 0.25,
                        rtol: float = 0.2) -> CheckResult:
-    """Link 1 is pulled along with the vehicle pitch: d alpha1 -> d theta (mode km).
+    """Check link 1 is pulled along with the vehicle pitch: d alpha1 -> d theta (mode km).
 
     The k_m spring's equilibrium is epsilon = d alpha1 - d theta = 0 and nothing else holds
     the unactuated link statically, so the mean over the last ``window`` of d alpha1 / d theta
@@ -818,7 +821,7 @@ def _ee_via_vehicle(res, ref) -> float:
 
 
 def _vehicle_mass_matrix(params) -> np.ndarray:
-    """The 6x6 vehicle block of the model's mass matrix at the initial state."""
+    """Return the 6x6 vehicle block of the model's mass matrix at the initial state."""
     model = UVMSModel(params)
     return model.mass_matrix(model.initial_state())[:6, :6]
 

@@ -52,7 +52,7 @@ def write_report(outcomes: Sequence[ScenarioOutcome], path: Path) -> Path:
     path = Path(path)
     root = path.parent
     n_pass = sum(o.passed for o in outcomes)
-    lines = ['# uvms_sim_ros: paper figures reproduced', '',
+    lines = ['# uvms_sim_ros: the figures of the paper, which claims reproduce', '',
              'Shah, Karkoub, Kerimoglu & Wang, *Robotica* 2021, Section 3; model and settings: '
              "docs/MODEL.md §8. Each check is the figure's claim as a property of the simulated "
              'outputs.', '',
