@@ -8,7 +8,8 @@ asserts that the named check fails, while the shipped physics passes it on the s
 
 Mutations are parameter overrides that exist (bw_sigma, bw_variant, gear, St, k_m, r_b,
 coupling, inputs) or, where the wrong physics needs code (a reversed k_m reaction torque on
-the vehicle, the VIV lift rotated into the flow, a current entering at half its speed), a
+the vehicle, the VIV lift rotated into the flow, a current entering at half its speed, a
+doubled hydrostatic restoring moment), a
 test-only patch at the Python level: the runner's ``advance`` is replaced by one that adds
 the wrong term to the held inputs every 10 physics steps. The compiled kernels are never
 changed.
@@ -146,6 +147,17 @@ def half_current(model, x, rows, t, h):
     return rows
 
 
+def doubled_restoring(model, x, rows, t, h):
+    """Add a second hydrostatic restoring moment -W z_b (sin phi, sin theta) (2x stiffer)."""
+    p = model.params
+    theta, phi = _pitch_roll(x)
+    k = p.m_v * p.g * (p.r_b[2] - p.r_g[2])
+    rows = rows.copy()
+    rows[:, 3] -= k * math.sin(phi)
+    rows[:, 4] -= k * math.sin(theta)
+    return rows
+
+
 # -- the cases -------------------------------------------------------------------------------
 
 #: id -> (scenario, duration s, variants kept (None: all), checks kept, mutate, patch,
@@ -169,6 +181,9 @@ CASES = {
     'fig5a-K0.6': (
         'fig5a', 30.0, None, ['deviation_order'],
         {'*': {'overrides': {'k_l': 0.6}}}, None, 'deviation_order'),
+    'fig5b-friction-off': (
+        'fig5b', 30.0, None, ['stat_order'],
+        {'friction': {'overrides': {'friction': False}}}, None, 'stat_order'),
     'fig6-elastic-sigma1': (
         'fig6', 30.0, ['rigid', 'hysteretic', 'torsional_same'], ['deviation_ratio'],
         {'hysteretic': {'overrides': {'bw_sigma': 1.0}}}, None, 'deviation_ratio'),
@@ -199,6 +214,10 @@ CASES = {
     'fig8c-St1': (
         'fig8c', 30.0, None, ['viv_frequency'],
         {'*': {'overrides': {'St': 1.0}}}, None, 'viv_frequency'),
+    'fig8d-restoring-doubled': (
+        'fig8d', 60.0, ['base'], ['static_angle'], None, doubled_restoring, 'static_angle'),
+    'fig8e-restoring-doubled': (
+        'fig8e', 60.0, ['base'], ['static_angle'], None, doubled_restoring, 'static_angle'),
     'fig9-coupled': (
         'fig9', 10.0, None, ['stays'],
         {'*': {'overrides': {'coupling': 'full'}}}, None, 'stays'),
@@ -214,9 +233,15 @@ CASES = {
     'fig12-uncoupled': (
         'fig12', 20.0, None, ['differ_mainly_in'],
         {'k_m=0.1': {'overrides': {'coupling': 'none'}}}, None, 'differ_mainly_in'),
+    'fig13a-hydrodynamics-kept': (
+        'fig13a', 30.0, None, ['stat_order'],
+        {'hydro_off': {'overrides': {'hydrodynamics': True}}}, None, 'stat_order'),
     'fig13b-no-lift': (
         'fig13b', 20.0, None, ['viv_frequency'],
         {'*': {'overrides': {'viv_hull': False}}}, None, 'viv_frequency'),
+    'fig13c-hydrodynamics-kept': (
+        'fig13c', 30.0, None, ['stat_order'],
+        {'hydro_off': {'overrides': {'hydrodynamics': True}}}, None, 'stat_order'),
 }
 
 
