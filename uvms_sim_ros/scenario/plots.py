@@ -60,7 +60,8 @@ def _round_off(ys: list) -> tuple:
 def _draw_round_off(ax, t_end: float, peak: float, change: float) -> None:
     """Mark a panel whose signal is constant to round-off (no autoscaled noise)."""
     if peak <= ROUND_OFF:
-        text = '≡ 0 (exactly)' if peak == 0.0 else f'≡ 0 (max |·| = {peak:.0e})'
+        eq = r'$\equiv$'     # mathtext: the text font has no glyph for U+2261
+        text = f'{eq} 0 (exactly)' if peak == 0.0 else f'{eq} 0 (max |·| = {peak:.0e})'
         level = 0.0
     else:
         text, level = f'constant (max |Δ| = {change:.0e})', None
