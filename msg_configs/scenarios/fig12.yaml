@@ -5,6 +5,10 @@ title: "Fig. 12: f = (1, 1, 1) N, tau = (1, 1, 1) N m, tau_beta = 0.01 sin 0.5t;
 claim: >
   For the complete UVMS operation (all vehicle motions and the manipulator driven) the
   responses with (k_m = 0.1) and without coupling differ, mainly in x_e and z_e.
+note: >
+  'Mainly in x_e and z_e' holds in the vehicle frame; in the world frame the yaw torque (3.4
+  turns in 60 s) spreads the difference over x_e and y_e alike. The k_m reaction torque on the
+  vehicle is too small to test here (Fig 10 tests it).
 preset: paper
 overrides:
   coupling: km
@@ -20,8 +24,8 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: k_m=0, label: "no coupling", overrides: {k_m: 0.0}}
-  - {name: k_m=0.1, label: "k_m = 0.1", overrides: {k_m: 0.1}}
+  - {name: k_m=0, style: dashed, label: "no coupling", overrides: {k_m: 0.0}}
+  - {name: k_m=0.1, style: solid, label: "k_m = 0.1", overrides: {k_m: 0.1}}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e, x_eb, y_eb, z_eb]
 check:
@@ -31,5 +35,6 @@ check:
   # into x_e and y_e alike, so "mainly x_e and z_e" holds in the vehicle frame only.
   - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_e, z_e, y_e], others: [x, y, z],
      min_rms: 1.0e-2}
-  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_eb, z_eb], others: [y_eb, x, y, z],
+  # (y_eb is identically 0 for the planar arm: it is no comparison and is not listed)
+  - {name: differ_mainly_in, a: k_m=0.1, b: k_m=0, main: [x_eb, z_eb], others: [x, y, z],
      min_rms: 1.0e-2}

@@ -6,6 +6,10 @@ claim: >
   The response with flexible joints modelled with hysteresis and dynamic friction is
   significantly different from those of rigid joints and torsional-spring joints
   (tau_beta1 = tau_beta2 = 0.01 sin 0.5t N m).
+note: >
+  The paper compares hysteresis at K = 0.02 with torsion at K = 0.6; most of that difference
+  is the stiffness. At equal K, c_j and friction the hysteresis changes the response by about
+  10 % of the flexible joint's deviation from rigid (checked, at least 5 %).
 preset: paper
 overrides:
   coupling: fixed_base
@@ -15,12 +19,17 @@ inputs:
 duration: 60.0
 output_rate: 20.0
 variants:
-  - {name: rigid, label: "rigid", overrides: {joint: rigid, friction: false}}
-  - {name: torsional, label: "torsional, k_l = 0.6",
+  - {name: rigid, style: dashed, label: "rigid", overrides: {joint: rigid, friction: false}}
+  - {name: torsional, style: dashdot, label: "torsional, k_l = 0.6",
      overrides: {joint: torsional, k_l: 0.6, c_j: 0.0, friction: false}}
-  - {name: hysteretic, label: "hysteretic + friction, K = 0.02",
+  - {name: hysteretic, style: solid, label: "hysteretic + friction, K = 0.02",
      overrides: {joint: hysteretic, k_l: 0.02, c_j: 0.2, friction: true}}
+  # the same joint without the hysteresis: torsional at the same K, c_j and friction
+  - {name: torsional_same, style: dotted, label: "torsional + friction, k_l = 0.02",
+     overrides: {joint: torsional, k_l: 0.02, c_j: 0.2, friction: true}}
 plot:
   quantities: [x_e, z_e]
 check:
   - {name: deviation_order, reference: rigid, order: [torsional, hysteretic], min_ratio: 10.0}
+  # at equal K, c_j and friction the hysteresis itself must change the response
+  - {name: deviation_ratio, a: hysteretic, b: torsional_same, reference: rigid, min_ratio: 0.05}

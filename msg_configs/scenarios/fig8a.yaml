@@ -9,6 +9,10 @@ claim: >
   A surge force f_u = 1 N translates the vehicle along the i-axis and, consequently, the end
   effector along i (x_e); nothing else changes. The surge speed tends to the terminal speed
   where drag balances 1 N.
+note: >
+  Nothing leaves the plane of symmetry beyond 1e-4 m, but z and z_e move by 9 mm and theta by
+  4.5 mrad while the vehicle accelerates (the payload below O_v): 'nothing else changes' does
+  not hold within 1e-4.
 preset: paper
 overrides:
   coupling: none
@@ -21,7 +25,10 @@ variants:
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
-  - {name: stays, variants: [base], quantities: [y, z, phi, theta, psi, y_e, z_e],
-     relative: [x], tol: 2.0e-3}
+  # out of the plane of symmetry only the VIV lift of the pitch-induced heave acts (5e-5 m)
+  - {name: bounded, variants: [base], quantities: [y, phi, psi, y_e], limit: 1.0e-4}
+  - {name: bounded, variants: [base], quantities: [z, theta, z_e], limit: 1.0e-4, expect: fail,
+     because: "the frozen arm payload below O_v pitches the accelerating vehicle by 4.5 mrad,
+       which heaves it by 9 mm: the surge is not the only motion"}
   - {name: follows, variants: [base], quantity: x_e, leader: x, rtol: 1.0e-3}
   - {name: terminal_speed, variant: base, axis: u, force: 1.0, rtol: 0.01}

@@ -13,6 +13,9 @@ claim: >
   A roll torque tau_p = 1 N m rotates the vehicle about i (phi oscillates about the static
   angle asin(tau/(W z_b)) and settles slowly); the end effector moves along j and k, x_e is
   nearly constant.
+note: >
+  Checked with the hull added-mass Coriolis terms on; the paper preset (drawn dashed) drops
+  them, and then the rolling vehicle sinks by 0.36 m in 60 s, an artefact.
 preset: paper
 overrides:
   coupling: none
@@ -21,9 +24,9 @@ output_rate: 20.0
 inputs:
   tau_p: 1.0
 variants:
-  - {name: base, label: "tau_p = 1 N m (hull C_A on)",
+  - {name: base, style: solid, label: "tau_p = 1 N m (hull C_A on)",
      overrides: {hull_added_mass_coriolis: true}}
-  - {name: hull_CA_off, label: "paper preset (hull C_A off)"}
+  - {name: hull_CA_off, style: dashed, label: "paper preset (hull C_A off)"}
 plot:
   quantities: [x, y, z, phi, theta, psi, x_e, y_e, z_e]
 check:
