@@ -16,6 +16,7 @@ changes nothing. The reference table of all of them: docs/PARAMETERS.md.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
@@ -30,8 +31,9 @@ from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.params import PARAM_SCHEMA, SCHEMA_BY_NAME, UVMSParams
 from uvms_sim_ros.sim.config import NODE_SCHEMA, NODE_SCHEMA_BY_NAME, NodeConfig
 
-__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all', 'descriptor',
-           'read_model_params', 'read_node_config']
+__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all', 'declare_items',
+           'descriptor', 'read_model_params', 'read_node_config', 'spec_item',
+           'unknown_overrides']
 
 MODEL_PREFIX = 'model.'
 NODE_PREFIX = 'node.'
@@ -75,37 +77,24 @@ def _ros_value(value: Any) -> Any:
     return value
 
 
-def _unknown_overrides(node: Node) -> list[str]:
-    """``model.*`` / ``node.*`` parameter overrides that no schema declares (typos)."""
+#: one parameter to declare: (name, default, descriptor, allowed values as text)
+Item = tuple[str, Any, ParameterDescriptor, str]
+
+
+def unknown_overrides(node: Node, prefix: str, known: Iterable[str]) -> list[str]:
+    """Return the overrides under ``prefix`` that name none of ``known`` (typos), with hints."""
+    names = [prefix + k for k in known]
     overrides = getattr(node, '_parameter_overrides', {}) or {}
-    bad = []
-    for name in overrides:
-        if name.startswith(MODEL_PREFIX) and name[len(MODEL_PREFIX):] not in SCHEMA_BY_NAME:
-            known = [MODEL_PREFIX + k for k in SCHEMA_BY_NAME]
-        elif name.startswith(NODE_PREFIX) and name[len(NODE_PREFIX):] not in NODE_SCHEMA_BY_NAME:
-            known = [NODE_PREFIX + k for k in NODE_SCHEMA_BY_NAME]
-        else:
-            continue
-        bad.append(f"'{name}'" + suggest(name, known))
-    return bad
+    return [f"'{n}'" + suggest(n, names) for n in overrides
+            if n.startswith(prefix) and n not in names]
 
 
-def declare_all(node: Node, model_defaults: UVMSParams, node_defaults: NodeConfig) -> None:
-    """Declare every ``model.*`` and ``node.*`` parameter on ``node``.
+def declare_items(node: Node, items: Iterable[Item]) -> None:
+    """Declare ``(name, default, descriptor, allowed text)`` parameters on ``node``.
 
     Raises ConfigError (naming the parameter, the value, and what is expected) when an override
-    (``--params-file``, ``-p``) has the wrong type, is out of range, or names no parameter.
+    (``--params-file``, ``-p``) has the wrong type or is out of range.
     """
-    unknown = _unknown_overrides(node)
-    if unknown:
-        raise ConfigError('unknown parameter(s) in the overrides: ' + ', '.join(unknown))
-    items: list[tuple[str, Any, ParameterDescriptor, str]] = []
-    for schema, prefix, defaults in ((PARAM_SCHEMA, MODEL_PREFIX, model_defaults),
-                                     (NODE_SCHEMA, NODE_PREFIX, node_defaults)):
-        for spec in schema:
-            unit = f' {spec.unit}' if spec.unit else ''
-            items.append((prefix + spec.name, _ros_value(getattr(defaults, spec.name)),
-                          descriptor(spec, prefix), spec.range_text() + unit))
     for name, default, desc, allowed in items:
         try:
             node.declare_parameter(name, default, desc)
@@ -121,6 +110,30 @@ def declare_all(node: Node, model_defaults: UVMSParams, node_defaults: NodeConfi
                               f'expected a {kind}, {allowed}') from exc
         except (InvalidParameterValueException, ParameterException) as exc:
             raise ConfigError(f"parameter '{name}': {exc}; expected {allowed}") from exc
+
+
+def spec_item(spec: ParamSpec, prefix: str, value: Any) -> Item:
+    """Return the :func:`declare_items` entry of ``spec`` under ``prefix``, default ``value``."""
+    unit = f' {spec.unit}' if spec.unit else ''
+    return (prefix + spec.name, _ros_value(value), descriptor(spec, prefix),
+            spec.range_text() + unit)
+
+
+def declare_all(node: Node, model_defaults: UVMSParams, node_defaults: NodeConfig) -> None:
+    """Declare every ``model.*`` and ``node.*`` parameter on ``node``.
+
+    Raises ConfigError (naming the parameter, the value, and what is expected) when an override
+    (``--params-file``, ``-p``) has the wrong type, is out of range, or names no parameter.
+    """
+    unknown = (unknown_overrides(node, MODEL_PREFIX, SCHEMA_BY_NAME)
+               + unknown_overrides(node, NODE_PREFIX, NODE_SCHEMA_BY_NAME))
+    if unknown:
+        raise ConfigError('unknown parameter(s) in the overrides: ' + ', '.join(unknown))
+    declare_items(node, [spec_item(spec, prefix, getattr(defaults, spec.name))
+                         for schema, prefix, defaults in
+                         ((PARAM_SCHEMA, MODEL_PREFIX, model_defaults),
+                          (NODE_SCHEMA, NODE_PREFIX, node_defaults))
+                         for spec in schema])
 
 
 def read_model_params(node: Node) -> UVMSParams:

@@ -4,7 +4,7 @@
 
 The blocks of :data:`uvms_sim_ros.model.sensor_params.SENSOR_SCHEMAS` become
 ``sensors.<sensor>.<name>`` (plus ``sensors.seed``), read-only, with the descriptors of
-:func:`uvms_sim_ros.ros.parameters.descriptor`; the values are checked again by
+:func:`uvms_sim_ros.ros.parameters.declare_items`; the values are checked again by
 :class:`~uvms_sim_ros.model.sensor_params.SensorParams`.
 """
 
@@ -12,12 +12,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
-from uvms_sim_ros.config.spec import suggest
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.sensor_params import SEED_SPEC, SENSOR_SCHEMAS, SensorParams
-from uvms_sim_ros.ros.parameters import descriptor
+from uvms_sim_ros.ros.parameters import declare_items, spec_item, unknown_overrides
 
 __all__ = ['SENSOR_PREFIX', 'declare_sensors', 'read_sensor_params']
 
@@ -34,22 +32,12 @@ def _specs() -> list[tuple[str, Any, str]]:
 
 def declare_sensors(node: Node, defaults: SensorParams) -> None:
     """Declare every ``sensors.*`` parameter (ConfigError on a bad or unknown override)."""
-    known = {SENSOR_PREFIX + name for name, _, _ in _specs()}
-    overrides = getattr(node, '_parameter_overrides', {}) or {}
-    bad = [f"'{n}'" + suggest(n, sorted(known)) for n in overrides
-           if n.startswith(SENSOR_PREFIX) and n not in known]
+    bad = unknown_overrides(node, SENSOR_PREFIX, [name for name, _, _ in _specs()])
     if bad:
         raise ConfigError('unknown parameter(s) in the overrides: ' + ', '.join(bad))
     flat = defaults.flat()
-    for name, spec, key in _specs():
-        prefix = SENSOR_PREFIX + name[:-len(spec.name)]
-        value = flat[key]
-        default = [float(v) for v in value] if isinstance(value, tuple) else value
-        try:
-            node.declare_parameter(SENSOR_PREFIX + name, default, descriptor(spec, prefix))
-        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-            raise ConfigError(f"parameter 'sensors.{name}': {exc}; expected "
-                              f'{spec.range_text()}') from exc
+    declare_items(node, [spec_item(spec, SENSOR_PREFIX + name[:-len(spec.name)], flat[key])
+                         for name, spec, key in _specs()])
 
 
 def read_sensor_params(node: Node) -> SensorParams:
