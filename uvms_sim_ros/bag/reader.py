@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from rosbags.rosbag2 import Reader
 from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
-from uvms_sim_ros.bag.typestore import typestore
+from uvms_sim_ros.bag.typestore import deserialize
 from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
 from uvms_sim_ros.wire import topics as tp
@@ -342,7 +342,6 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                         raise BagError(f'{path}: topic {topic!r} has type {msgtype}, expected '
                                        f'{tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
                     types[topic] = msgtype
-                store = typestore()
                 counts: Counter[str] = Counter()
                 for conn, t_ns, raw in _messages(reader, recovered):
                     rel = tp.relative_name(conn.topic, ns)
@@ -350,7 +349,7 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                         counts[conn.topic] += 1
                         continue
                     try:
-                        msg = store.deserialize_cdr(raw, conn.msgtype)
+                        msg = deserialize(raw, conn.msgtype)
                         row = _DECODERS[rel](msg)
                     except Exception as exc:  # noqa: BLE001 - any decode failure is corrupt data
                         raise BagError(f'{path}: corrupt message on {conn.topic!r} at t = '

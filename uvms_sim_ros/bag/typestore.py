@@ -1,16 +1,29 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The rosbags typestore of uvms_sim_ros bags: Jazzy's types plus ``AppliedInput``."""
+"""The rosbags typestore of uvms_sim_ros bags: Jazzy's types plus ``AppliedInput``.
+
+:func:`deserialize` decodes CDR bytes like ``Typestore.deserialize_cdr`` but also accepts
+what Fast-CDR (rclpy's serializer) writes for a message ending in an EMPTY sequence of 8-byte
+elements (``std_msgs/Float64MultiArray`` with ``data: []``): it pads the end to an 8-byte
+boundary (4 bytes more than rosbags' limit of 3 trailing bytes). Such bytes are a valid
+message (the ``mcap`` reader decodes them); the node records commands as received.
+"""
 
 from __future__ import annotations
 
 import functools
+import struct
+from typing import Any
 
+from rosbags.serde import SerdeError
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from rosbags.typesys.store import Typestore
 from uvms_sim_ros.wire.topics import APPLIED_INPUT_MSGDEF, APPLIED_INPUT_TYPE
 
-__all__ = ['typestore']
+__all__ = ['MAX_TRAILING_PADDING', 'deserialize', 'typestore']
+
+#: trailing bytes accepted after the last field: alignment padding to an 8-byte boundary
+MAX_TRAILING_PADDING = 7
 
 
 @functools.lru_cache(maxsize=1)
@@ -22,3 +35,30 @@ def typestore() -> Typestore:
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(APPLIED_INPUT_MSGDEF, APPLIED_INPUT_TYPE))
     return store
+
+
+def deserialize(raw: bytes | memoryview, typename: str) -> Any:
+    """Decode the CDR bytes ``raw`` of a ``typename`` message (module docstring).
+
+    Raises:
+        rosbags.serde.SerdeError: not a ``typename`` message (bad encapsulation, too short,
+            or more than :data:`MAX_TRAILING_PADDING` bytes after its last field).
+
+    """
+    store = typestore()
+    try:
+        return store.deserialize_cdr(raw, typename)
+    except SerdeError:
+        if len(raw) < 4 or bytes(raw[:2]) not in (b'\x00\x00', b'\x00\x01'):
+            raise
+    msgdef = store.get_msgdef(typename)
+    func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+    try:
+        message, pos = func(raw[4:], 0, msgdef.cls, store)
+    except (struct.error, UnicodeDecodeError, ValueError) as exc:
+        raise SerdeError(f'Could not deserialize {typename!r}: {exc}') from exc
+    extra = len(raw) - 4 - pos
+    if extra > MAX_TRAILING_PADDING:
+        raise SerdeError(f'CDR message size mismatch for {typename!r}: {extra} bytes after '
+                         f'the last field (at most {MAX_TRAILING_PADDING} of padding expected)')
+    return message
