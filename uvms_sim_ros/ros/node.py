@@ -19,6 +19,8 @@ parameter callbacks; the loop thread runs the ticks.
 from __future__ import annotations
 
 import os
+import re
+import signal
 import sys
 from typing import Any
 
@@ -46,6 +48,7 @@ from uvms_sim_ros.ros.messages import (
 )
 from uvms_sim_ros.ros.parameters import (
     check_live_parameter,
+    check_params_files,
     declare_all,
     read_model_params,
     read_node_config,
@@ -277,6 +280,20 @@ def _make_executor() -> Any:
     return SingleThreadedExecutor()
 
 
+def _rcl_error_text(exc: BaseException) -> str:
+    """One line from an RCLError: without rcl's ``, at file.c:line`` source locations."""
+    text = re.sub(r',? at /[^,]*\.c:\d+', '', str(exc))
+    return ' '.join(text.replace('failed to initialize rcl: ', '').split())
+
+
+def _stopping(node: UVMSSimNode) -> None:
+    """Let a second Ctrl-C or SIGTERM during shutdown say so instead of interrupting it."""
+    def again(signum: int, frame: Any) -> None:
+        print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, again)
+
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
     argv = sys.argv[1:] if args is None else list(args)
@@ -286,7 +303,16 @@ def main(args: list[str] | None = None) -> int:
     # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a
     # busy holder (the bag writer, a burst of callbacks) to let go: keep that short.
     sys.setswitchinterval(float(os.environ.get('UVMS_SIM_SWITCH_INTERVAL', '0.0005')))
-    rclpy.init(args=args)
+    try:
+        check_params_files(argv)
+    except ConfigError as exc:
+        print(f'uvms_sim: invalid --params-file: {exc}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - RCLError: a bad --params-file or ROS argument
+        print(f'uvms_sim: invalid ROS arguments: {_rcl_error_text(exc)}', file=sys.stderr)
+        return 2
     try:
         node = UVMSSimNode()
     except ConfigError as exc:
@@ -317,10 +343,13 @@ def main(args: list[str] | None = None) -> int:
         if rclpy.ok():
             raise
     finally:
+        _stopping(node)
         node.stop()
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         rclpy.try_shutdown()
+        for sig in (signal.SIGINT, signal.SIGTERM):  # nothing left to interrupt: no -2 exit
+            signal.signal(sig, signal.SIG_IGN)
     return 1 if node.loop.failed is not None else 0
 
 

@@ -26,12 +26,13 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 from uvms_sim_ros.config.spec import ParamSpec, suggest
+from uvms_sim_ros.config.yaml_io import load_yaml
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model.params import PARAM_SCHEMA, SCHEMA_BY_NAME, UVMSParams
 from uvms_sim_ros.sim.config import NODE_SCHEMA, NODE_SCHEMA_BY_NAME, NodeConfig
 
-__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'declare_all', 'descriptor',
-           'read_model_params', 'read_node_config']
+__all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'check_params_files',
+           'declare_all', 'descriptor', 'read_model_params', 'read_node_config']
 
 MODEL_PREFIX = 'model.'
 NODE_PREFIX = 'node.'
@@ -161,3 +162,20 @@ def check_live_parameter(name: str, value: Any) -> str:
                 return f'{name} refused: {exc}'
             return ''
     return ''
+
+
+def check_params_files(argv: list[str]) -> None:
+    """Read every ``--params-file FILE`` of the ROS arguments in ``argv`` as YAML.
+
+    rcl would refuse a missing or broken file at ``rclpy.init`` with a long error; this names
+    the file (and line) in one sentence first.
+
+    Raises:
+        ConfigError: a file that does not exist, cannot be read or is not YAML.
+
+    """
+    for i, arg in enumerate(argv):
+        if arg == '--params-file':
+            if i + 1 >= len(argv):
+                raise ConfigError('--params-file: expected a file name after it')
+            load_yaml(argv[i + 1])

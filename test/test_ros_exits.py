@@ -1,0 +1,53 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``uvms_sim`` exits: one line and status 2 for a bad --params-file, quiet repeated Ctrl-C."""
+
+import signal
+import subprocess
+import time
+
+import pytest
+from test_ros_process import console_script, sim_env, start_sim, WAIT
+from uvms_sim_ros.bag.reader import open_bag
+
+
+@pytest.mark.parametrize('content', [None, 'a: [\n'], ids=['missing', 'not YAML'])
+def test_bad_params_file_is_one_line_and_exit_2(tmp_path, content):
+    path = tmp_path / 'p.yaml'
+    if content is not None:
+        path.write_text(content)
+    proc = subprocess.run([console_script('uvms_sim'), '--ros-args', '--params-file', str(path)],
+                          env=sim_env(), capture_output=True, text=True, timeout=WAIT,
+                          stdin=subprocess.DEVNULL)
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.strip()]
+    assert len(lines) == 1, lines
+    assert str(path) in lines[0] and 'Traceback' not in lines[0]
+
+
+def test_repeated_ctrl_c_during_shutdown_is_clean(tmp_path):
+    """SIGINT after SIGINT until the process is gone: exit 0, no traceback, bag finalized."""
+    bag = tmp_path / 'bag'
+    proc, log = start_sim('-p', f'node.record_path:={bag}', tmp_path=tmp_path)
+    try:
+        deadline = time.monotonic() + WAIT
+        while 'UVMS simulation ready' not in (tmp_path / 'uvms_sim.log').read_text():
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.05)
+        sent = 0
+        while proc.poll() is None and time.monotonic() < deadline:
+            proc.send_signal(signal.SIGINT)
+            sent += 1
+            time.sleep(0.002)
+        rc = proc.wait(timeout=WAIT)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    log.seek(0)
+    text = log.read()
+    assert sent > 1
+    assert rc == 0, f'exit {rc} after {sent} SIGINTs:\n{text}'
+    assert 'Traceback' not in text, text
+    assert (bag / 'metadata.yaml').exists(), text
+    open_bag(bag).require('odom')
