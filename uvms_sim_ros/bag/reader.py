@@ -27,6 +27,7 @@ from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.runinfo import RunInfo
+import yaml
 
 __all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'read_raw']
 
@@ -260,6 +261,26 @@ def _footer_ok(path: Path) -> bool:
         return f.read(8) == b'\x89MCAP0\r\n'
 
 
+def _one_line(exc: BaseException) -> str:
+    """``Type: text`` of an exception on one line (YAML errors span several)."""
+    return f'{type(exc).__name__}: ' + ' '.join(str(exc).split())
+
+
+def _check_metadata(path: Path) -> None:
+    """Raise a one-line BagError unless ``path`` holds rosbag2 metadata (a YAML mapping)."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding='utf-8', errors='replace'))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' at line {mark.line + 1}' if mark is not None else ''
+        problem = getattr(exc, 'problem', None) or 'broken YAML'
+        raise BagError(f'{path}: not valid YAML{where}: {problem}', path=path) from exc
+    if not isinstance(data, dict) or not isinstance(data.get('rosbag2_bagfile_information'),
+                                                    dict):
+        raise BagError(f'{path}: not rosbag2 metadata: expected a mapping with the key '
+                       f'rosbag2_bagfile_information, got {type(data).__name__}', path=path)
+
+
 def _storage_name(store: Path) -> str:
     return 'mcap' if store.suffix == '.mcap' else 'sqlite3'
 
@@ -271,6 +292,7 @@ def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]
     if path.is_dir():
         store = storage_file(path)
         if (path / 'metadata.yaml').exists():
+            _check_metadata(path / 'metadata.yaml')
             damaged = store.suffix == '.mcap' and not _footer_ok(store)
             if not (damaged and recover is True):
                 return path, _storage_name(store), False
@@ -354,7 +376,7 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                     except Exception as exc:  # noqa: BLE001 - any decode failure is corrupt data
                         raise BagError(f'{path}: corrupt message on {conn.topic!r} at t = '
                                        f'{t_ns * 1e-9:.9f} s ({conn.msgtype}): '
-                                       f'{type(exc).__name__}: {exc}', path=path) from exc
+                                       f'{_one_line(exc)}', path=path) from exc
                     rows.setdefault(rel, []).append(row)
                     stamps.setdefault(rel, []).append(t_ns)
                     counts[conn.topic] += 1
@@ -366,8 +388,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            what = 'truncated or corrupt bag'
-            raise BagError(f'{path}: {what}: {type(exc).__name__}: {exc}', path=path) from exc
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
+                           path=path) from exc
 
     series: dict[str, Series] = {}
     for rel, spec_rows in rows.items():
@@ -426,6 +448,6 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            raise BagError(f'{path}: truncated or corrupt bag: {type(exc).__name__}: {exc}',
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
                            path=path) from exc
     return out, ns

@@ -138,5 +138,8 @@ class RunInfo:
         try:
             data = yaml.safe_load(text)
         except yaml.YAMLError as exc:
-            raise ValueError(f'run_info is not valid YAML: {exc}') from exc
+            mark = getattr(exc, 'problem_mark', None)
+            where = f' at line {mark.line + 1}' if mark is not None else ''
+            problem = getattr(exc, 'problem', None) or 'broken YAML'
+            raise ValueError(f'run_info is not valid YAML{where}: {problem}') from exc
         return cls.from_dict(data)
