@@ -48,6 +48,15 @@ class Rejection(NamedTuple):
     text: str
 
 
+def _num(v: float) -> str:
+    """Return ``v`` short (``%g``) when that is exact, else with every digit (``repr``).
+
+    So that a value just over a limit never prints equal to it ("1000 N exceeds 1000 N").
+    """
+    short = f'{v:g}'
+    return short if float(short) == v else repr(float(v))
+
+
 def _finite(values: Sequence[float]) -> bool:
     isfinite = math.isfinite
     return all(isfinite(v) for v in values)
@@ -75,12 +84,12 @@ def check_wrench(frame_id: str, values: Sequence[float], expected_frame: str, ma
         return Rejection('nonfinite', f'{topic}: non-finite value in {vals} (NaN or inf)')
     for v in vals[:3]:
         if abs(v) > max_force:
-            return Rejection('magnitude', f'{topic}: force component {v:g} N exceeds '
-                                          f'node.max_force = {max_force:g} N')
+            return Rejection('magnitude', f'{topic}: force component {_num(v)} N exceeds '
+                                          f'node.max_force = {_num(max_force)} N')
     for v in vals[3:]:
         if abs(v) > max_torque:
-            return Rejection('magnitude', f'{topic}: torque component {v:g} N m exceeds '
-                                          f'node.max_torque = {max_torque:g} N m')
+            return Rejection('magnitude', f'{topic}: torque component {_num(v)} N m exceeds '
+                                          f'node.max_torque = {_num(max_torque)} N m')
     return None
 
 
@@ -95,8 +104,8 @@ def check_motor_torque(values: Sequence[float], max_motor_torque: float,
         return Rejection('nonfinite', f'{topic}: non-finite value in [{a}, {b}] (NaN or inf)')
     for v in (a, b):
         if abs(v) > max_motor_torque:
-            return Rejection('magnitude', f'{topic}: motor torque {v:g} N m exceeds '
-                                          f'node.max_motor_torque = {max_motor_torque:g} N m')
+            return Rejection('magnitude', f'{topic}: motor torque {_num(v)} N m exceeds node.'
+                                          f'max_motor_torque = {_num(max_motor_torque)} N m')
     return None
 
 
@@ -111,8 +120,8 @@ def check_current(frame_id: str, values: Sequence[float], expected_frame: str,
         return Rejection('nonfinite', f'{topic}: non-finite value in {vals} (NaN or inf)')
     for c in vals:
         if abs(c) > max_current:
-            return Rejection('magnitude', f'{topic}: current component {c:g} m/s exceeds '
-                                          f'node.max_current = {max_current:g} m/s')
+            return Rejection('magnitude', f'{topic}: current component {_num(c)} m/s exceeds '
+                                          f'node.max_current = {_num(max_current)} m/s')
     return None
 
 

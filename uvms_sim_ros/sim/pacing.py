@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-__all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer', 'histogram_percentile',
+__all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer', 'histogram_percentile', 'ms_text',
            'parse_histogram']
 
 #: a tick that starts more than this after its deadline is counted as late (s)
@@ -137,6 +137,8 @@ class LatenessStats:
         if count == 0:
             return float('nan')
         idx = int(np.searchsorted(np.cumsum(hist), q / 100.0 * count, side='left'))
+        if idx >= cls.NBINS:
+            return cls.NBINS * cls.BIN  # the overflow bin: at least the top (see ms_text)
         return (idx + 0.5) * cls.BIN  # bin centre
 
     def percentile(self, q: float) -> float:
@@ -163,6 +165,18 @@ class LatenessStats:
         self.window_max = 0.0
 
 
+def ms_text(seconds: float) -> str:
+    """Format a lateness percentile (s) in ms; ``'>=100.000'`` when it is in the overflow bin.
+
+    The histogram ends at ``NBINS * BIN`` = 100 ms: a percentile that falls in its last bin
+    is only known to be at least that, and says so.
+    """
+    top = LatenessStats.NBINS * LatenessStats.BIN
+    if seconds >= top:
+        return f'>={top * 1e3:.3f}'
+    return f'{seconds * 1e3:.3f}'
+
+
 def parse_histogram(text: str) -> dict[int, int]:
     """Parse :meth:`LatenessStats.histogram_text` into ``{bin: count}``."""
     out: dict[int, int] = {}
@@ -182,5 +196,7 @@ def histogram_percentile(counts: dict[int, int], q: float) -> float:
     for b in sorted(counts):
         acc += counts[b]
         if acc >= need:
-            return (b + 0.5) * LatenessStats.BIN
-    return (max(counts) + 0.5) * LatenessStats.BIN
+            break
+    if b >= LatenessStats.NBINS:
+        return LatenessStats.NBINS * LatenessStats.BIN  # overflow bin (see ms_text)
+    return (b + 0.5) * LatenessStats.BIN

@@ -17,7 +17,7 @@ import time
 from typing import TYPE_CHECKING
 
 from uvms_sim_ros.model.layout import INPUT_NAMES
-from uvms_sim_ros.sim.pacing import LATE_THRESHOLD
+from uvms_sim_ros.sim.pacing import LATE_THRESHOLD, ms_text
 
 if TYPE_CHECKING:  # pragma: no cover
     from uvms_sim_ros.sim.loop import SimulationLoop
@@ -90,11 +90,11 @@ class StatusTracker:
             'real_time_factor': f'{rtf:.4f}',
             'cpu_share': f'{cpu_share:.4f}',
             'ticks': str(loop.published_ticks),
-            'lateness_p50_ms': f'{lat.window_percentile(50) * 1e3:.3f}',
-            'lateness_p99_ms': f'{lat.window_percentile(99) * 1e3:.3f}',
+            'lateness_p50_ms': ms_text(lat.window_percentile(50)),
+            'lateness_p99_ms': ms_text(lat.window_percentile(99)),
             'lateness_max_ms': f'{lat.window_max * 1e3:.3f}',
-            'lateness_p50_ms_total': f'{lat.percentile(50) * 1e3:.3f}',
-            'lateness_p99_ms_total': f'{lat.percentile(99) * 1e3:.3f}',
+            'lateness_p50_ms_total': ms_text(lat.percentile(50)),
+            'lateness_p99_ms_total': ms_text(lat.percentile(99)),
             'lateness_max_ms_total': f'{lat.max * 1e3:.3f}',
             'paced_ticks_total': str(lat.count),
             'lateness_histogram_10us_total': lat.histogram_text(),
