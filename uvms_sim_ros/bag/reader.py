@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 from rosbags.rosbag2 import Reader
-from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
+from uvms_sim_ros.bag.recovery import Recovery, repair_mcap, repair_sqlite3, storage_file
 from uvms_sim_ros.bag.typestore import deserialize
 from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
@@ -184,6 +184,7 @@ class BagData:
         other_topics: topics that are not uvms topics, ``{absolute name: msgtype}``.
         run_info: the :class:`RunInfo` record, or None when the bag has none.
         custom_data: ``custom_data`` of metadata.yaml (empty for a recovered bag).
+        recovery: for a recovered bag, what its repair kept and dropped; else None.
 
     """
 
@@ -195,6 +196,32 @@ class BagData:
     other_topics: dict[str, str]
     run_info: RunInfo | None
     custom_data: dict[str, str]
+    recovery: Recovery | None = None
+
+    @property
+    def last_ns(self) -> int:
+        """Return the latest bag timestamp (ns, simulation time); 0 for an empty bag."""
+        return max((int(s.t_ns.max()) for s in self.series.values() if len(s)), default=0)
+
+    def recovery_text(self) -> str:
+        """Say what a recovered bag lost (empty text for a finalized bag).
+
+        The messages after the last durability flush are lost; when run_info holds the
+        planned ``node.duration`` the lost simulation time up to it is given too.
+        """
+        if self.recovery is None:
+            return ''
+        last = self.last_ns * 1e-9
+        text = (f'unfinalized bag (the recording process was killed): read up to t = '
+                f'{last:.6f} s, its last durability flush; {self.recovery.describe()}')
+        node = self.run_info.extra.get('node') if self.run_info is not None else None
+        duration = float(node.get('duration', 0.0) or 0.0) if isinstance(node, Mapping) else 0.0
+        if duration > last:
+            text += (f'; the run was to last {duration:g} s: {duration - last:.6f} s of '
+                     'simulation time lost')
+        else:
+            text += '; the simulation time lost after it is not in the file'
+        return text + '. uvms_bag_repair writes a complete copy.'
 
     def has(self, name: str) -> bool:
         """Tell whether the topic ``name`` (relative or ``/clock``) has messages."""
@@ -285,8 +312,9 @@ def _storage_name(store: Path) -> str:
     return 'mcap' if store.suffix == '.mcap' else 'sqlite3'
 
 
-def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]:
-    """(path rosbags should read, storage name, recovered?)."""
+def _source(path: Path, recover: bool | str, tmp: str
+            ) -> tuple[Path, str, Recovery | None]:
+    """(path rosbags should read, storage name, what a repair kept or None)."""
     if not path.exists():
         raise BagError(f'{path}: no such bag (neither a directory nor a file exists)', path=path)
     if path.is_dir():
@@ -295,7 +323,7 @@ def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]
             _check_metadata(path / 'metadata.yaml')
             damaged = store.suffix == '.mcap' and not _footer_ok(store)
             if not (damaged and recover is True):
-                return path, _storage_name(store), False
+                return path, _storage_name(store), None
         elif recover is False:
             raise BagError(f'{path}: the bag was not finalized (no metadata.yaml); '
                            'pass recover=True to read it up to its last flush', path=path)
@@ -305,13 +333,13 @@ def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]
             raise BagError(f'{path}: not a bag: expected a bag directory or a .mcap/.db3 file',
                            path=path)
         if store.suffix == '.db3' or _footer_ok(store) or recover is False:
-            return store, _storage_name(store), False
+            return store, _storage_name(store), None
     fixed = Path(tmp) / store.name
     if store.suffix == '.mcap':
-        repair_mcap(store, fixed)
+        recovery = repair_mcap(store, fixed)
     else:
-        repair_sqlite3(store, fixed)
-    return fixed, _storage_name(store), True
+        recovery = repair_sqlite3(store, fixed)
+    return fixed, _storage_name(store), recovery
 
 
 def _messages(reader: Any, recovered: bool) -> Iterator[tuple[Any, int, bytes]]:
@@ -347,7 +375,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
     path = Path(path)
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
-        source, storage, recovered = _source(path, recover, tmp)
+        source, storage, recovery = _source(path, recover, tmp)
+        recovered = recovery is not None
         rows: dict[str, list[dict[str, Any]]] = {}
         stamps: dict[str, list[int]] = {}
         types: dict[str, str] = {}
@@ -405,7 +434,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
         except ValueError as exc:
             raise BagError(f'{path}: bad run_info record: {exc}', path=path) from exc
     return BagData(path=path, storage=storage, namespace=ns, recovered=recovered,
-                   series=series, other_topics=other, run_info=run_info, custom_data=custom)
+                   series=series, other_topics=other, run_info=run_info, custom_data=custom,
+                   recovery=recovery)
 
 
 @dataclass(frozen=True)
@@ -429,7 +459,8 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
     path = Path(path)
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
-        source, _, recovered = _source(path, recover, tmp)
+        source, _, recovery = _source(path, recover, tmp)
+        recovered = recovery is not None
         try:
             with Reader(source) as reader:
                 custom = dict(reader.storage.metadata.custom or {}) \

@@ -302,7 +302,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'warning: the recorder dropped {dropped} messages: exact reproduction is not '
               'expected')
     if bag.recovered:
-        print('note: unfinalized bag, read up to its last flush')
+        print(f'note: {bag.recovery_text()}')
     if result.defaulted:
         print(f'warning: parameters not in run_info, defaults used: {result.defaulted}')
     print(f'{"topic":20} {"field":11} {"samples":>7} {"max |error|":>12} {"scaled":>10} '

@@ -8,9 +8,11 @@ lock-free queue, so that a real-time loop only pays for serialization and an app
 
 Durability: every ``flush_interval`` seconds (wall clock, default 0.5 s) the writer thread
 closes the pending MCAP chunk and flushes the file (sqlite3: commits the open transaction), so a
-hard-killed process leaves a file readable up to the last flush (:func:`uvms_sim_ros.bag.reader.
-open_bag` repairs a copy to read it). ``close()`` finalizes the bag (MCAP summary,
-``metadata.yaml``); it is idempotent and safe to call from signal handlers and ``atexit``.
+hard-killed process leaves a file readable up to the last flush: :func:`uvms_sim_ros.bag.reader.
+open_bag` reads it through a repaired copy (:mod:`uvms_sim_ros.bag.recovery`), and
+``uvms_bag_repair`` (:mod:`uvms_sim_ros.bag.repair`) writes a complete bag of it.
+``close()`` finalizes the bag (MCAP summary, ``metadata.yaml``); it is idempotent and safe to
+call from signal handlers and ``atexit``.
 """
 
 from __future__ import annotations
@@ -318,6 +320,11 @@ class BagRecorder:
     def _open(self) -> None:
         from rosbags.rosbag2 import StoragePlugin, Writer
 
+        if self.path.is_dir() and not (self.path / 'metadata.yaml').exists() and any(
+                p.suffix in ('.mcap', '.db3') for p in self.path.iterdir()):
+            raise BagError(f'{self.path}: exists already, not overwriting: an unfinalized bag '
+                           f'(its recorder was killed?); uvms_bag_repair {self.path} makes a '
+                           'complete copy of it', path=self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         plugin = StoragePlugin.MCAP if self.storage == 'mcap' else StoragePlugin.SQLITE3
         writer = Writer(self.path, version=9, storage_plugin=plugin)
