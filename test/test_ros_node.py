@@ -547,3 +547,44 @@ def test_recording_failure_stops_the_bag_not_the_simulation(make_sim, tmp_path):
     assert h.sim.loop.diverged is None
     data = open_bag(bag)  # finalized when the recording stopped
     assert len(data.odom) > 10
+
+
+#: commands per topic published back to back, below the subscription depth
+BURST = 500
+BURST_ROUNDS = 4
+
+
+def test_a_burst_of_commands_is_not_lost(make_sim, tmp_path):
+    """A burst of commands is received whole: every message counted, applied, recorded."""
+    from rclpy.qos import QoSProfile
+
+    bag = tmp_path / 'bag'
+    h = make_sim(node__record_path=str(bag), node__command_timeout=0.0,
+                 node__real_time_factor=1.0)
+    c = h.client
+    c.wait_sim(0.05)
+    qos = QoSProfile(depth=BURST)   # the publisher keeps them all: any loss is the node's
+    motor = c.create_publisher(Float64MultiArray, 'cmd/motor_torque', qos)
+    wrench = c.create_publisher(WrenchStamped, 'cmd/wrench', qos)
+    wait_until(lambda: motor.get_subscription_count() and wrench.get_subscription_count(),
+               what='discovery of the burst publishers')
+    w = WrenchStamped()
+    w.header.frame_id = 'base_link'
+    intake = h.sim.loop.intake
+    for r in range(1, BURST_ROUNDS + 1):
+        for k in range(BURST):
+            motor.publish(Float64MultiArray(data=[1e-3 * (k % 7), 0.0]))
+            w.wrench.force.x = float(k % 5)
+            wrench.publish(w)
+        wait_until(lambda r=r: intake.received['cmd/motor_torque'] >= r * BURST
+                   and intake.received['cmd/wrench'] >= r * BURST, timeout=30.0,
+                   what=f'burst {r}: {r * BURST} commands on each topic')
+    motor.publish(Float64MultiArray(data=[]))   # one malformed: rejected, still recorded
+    n = BURST_ROUNDS * BURST
+    wait_until(lambda: intake.received['cmd/motor_torque'] == n + 1, what='the malformed one')
+    assert intake.accepted['cmd/motor_torque'] == n and intake.received['cmd/wrench'] == n
+    assert intake.rejected[('cmd/motor_torque', 'length')] == 1
+    h.sim.stop()
+    data = open_bag(bag)
+    assert len(data.cmd_motor_torque) == n + 1
+    assert len(data.cmd_wrench) == n

@@ -6,8 +6,9 @@ A thin ROS adapter around the ROS-free core in :mod:`uvms_sim_ros.sim`:
 
 * parameters: ``model.*`` and ``node.*`` declared from their schemas
   (:mod:`uvms_sim_ros.ros.parameters`), live changes handed to the loop and the intake;
-* commands: each ``cmd/*`` message is recorded as received and its values handed to the
-  :class:`~uvms_sim_ros.sim.commands.CommandIntake` (validation, pending input);
+* commands: subscribed serialized (``raw=True``); each ``cmd/*`` message is recorded as
+  received (its bytes) and handed to the :class:`~uvms_sim_ros.sim.commands.CommandIntake`
+  (parsing, validation, pending input);
 * the loop: :class:`~uvms_sim_ros.sim.loop.SimulationLoop` runs in its own thread and gives
   back the serialized outputs, which go to the publishers as they are (a serialized publish);
 * services ``~/reset``, ``~/pause``, ``~/step`` and the status ``~/status``.
@@ -33,19 +34,13 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.ros.messages import (
-    current_values,
-    message_class,
-    motor_values,
-    wrench_values,
-)
+from uvms_sim_ros.ros.messages import message_class
 from uvms_sim_ros.ros.parameters import (
     check_live_parameter,
     check_params_files,
@@ -53,7 +48,7 @@ from uvms_sim_ros.ros.parameters import (
     read_model_params,
     read_node_config,
 )
-from uvms_sim_ros.sim.commands import LIMIT_NAMES
+from uvms_sim_ros.sim.commands import COMMAND_QUEUE_DEPTH, LIMIT_NAMES
 from uvms_sim_ros.sim.config import load_node_defaults
 from uvms_sim_ros.sim.loop import SimulationLoop
 from uvms_sim_ros.sim.recording import NodeRecording
@@ -131,10 +126,13 @@ class UVMSSimNode(Node):
                                            self.get_namespace(), info, self._log)
             loop.recording = self.recording
         intake = loop.intake
-        self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, qos)
+        cmd_qos = QoSProfile(depth=COMMAND_QUEUE_DEPTH)
+        self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, cmd_qos,
+                                 raw=True)
         self.create_subscription(Float64MultiArray, tp.CMD_MOTOR_TORQUE.name, self._on_motor,
-                                 qos)
-        self.create_subscription(Vector3Stamped, tp.CMD_CURRENT.name, self._on_current, qos)
+                                 cmd_qos, raw=True)
+        self.create_subscription(Vector3Stamped, tp.CMD_CURRENT.name, self._on_current,
+                                 cmd_qos, raw=True)
         self._intake = intake
         self.create_service(Trigger, '~/reset', self._srv_reset)
         self.create_service(SetBool, '~/pause', self._srv_pause)
@@ -182,7 +180,16 @@ class UVMSSimNode(Node):
     def _log(self, level: str, text: str) -> None:
         """Log through rclpy, or to stderr once the context is shut down (no rosout)."""
         if rclpy.ok(context=self.context):
-            getattr(self.get_logger(), level)(text)
+            # one call site per severity: rclpy refuses a call site that changes severity
+            logger = self.get_logger()
+            if level == 'error':
+                logger.error(text)
+            elif level == 'warning':
+                logger.warning(text)
+            elif level == 'debug':
+                logger.debug(text)
+            else:
+                logger.info(text)
         else:
             print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr)
 
@@ -211,21 +218,21 @@ class UVMSSimNode(Node):
                 raise
 
     # ------------------------------------------------------------------ commands
-    def _record(self, topic: str, msg: Any) -> None:
+    def _record(self, topic: str, raw: bytes) -> None:
         if self.recording is not None and self.recording.active:
-            self.recording.write(topic, serialize_message(msg), self.loop.t_ns())
+            self.recording.write(topic, raw, self.loop.t_ns())
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        self._record(tp.CMD_WRENCH.name, msg)
-        self._intake.submit_wrench(*wrench_values(msg))
+    def _on_wrench(self, raw: bytes) -> None:
+        self._record(tp.CMD_WRENCH.name, raw)
+        self._intake.submit_wrench_cdr(raw)
 
-    def _on_motor(self, msg: Float64MultiArray) -> None:
-        self._record(tp.CMD_MOTOR_TORQUE.name, msg)
-        self._intake.submit_motor(motor_values(msg))
+    def _on_motor(self, raw: bytes) -> None:
+        self._record(tp.CMD_MOTOR_TORQUE.name, raw)
+        self._intake.submit_motor_cdr(raw)
 
-    def _on_current(self, msg: Vector3Stamped) -> None:
-        self._record(tp.CMD_CURRENT.name, msg)
-        self._intake.submit_current(*current_values(msg))
+    def _on_current(self, raw: bytes) -> None:
+        self._record(tp.CMD_CURRENT.name, raw)
+        self._intake.submit_current_cdr(raw)
 
     # ------------------------------------------------------------------ services
     def _srv_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:

@@ -11,6 +11,13 @@ command timeouts and copies the pending input into ``u``.
 Validation (docs/ROS_INTERFACE.md, Commands): finite values, frame id empty or the expected
 one, |component| within the live limits ``node.max_*``; a rejection names the topic, the
 value and the limit, and is counted per (topic, kind) for ``~/status``.
+
+The node hands over the serialized bytes (``submit_*_cdr``): they are parsed here with
+:mod:`uvms_sim_ros.wire.commands` (a few microseconds, no message objects), so that a flood of
+commands costs the executor thread little and the loop keeps its time. Bytes that are not the
+expected message are a rejection of kind ``'format'``. Every command received is counted
+(``received``); each one is either accepted or rejected. The node's subscriptions keep
+:data:`COMMAND_QUEUE_DEPTH` messages, so a burst waits instead of being overwritten.
 """
 
 from __future__ import annotations
@@ -24,15 +31,24 @@ from typing import NamedTuple
 import numpy as np
 from uvms_sim_ros.model.layout import NU_INPUT, U_CURRENT, U_MOTOR, U_WRENCH
 from uvms_sim_ros.sim.demo import DemoCommand
+from uvms_sim_ros.wire.commands import (
+    CommandFormatError,
+    parse_float64_array,
+    parse_vector3_stamped,
+    parse_wrench_stamped,
+)
 from uvms_sim_ros.wire.topics import CMD_CURRENT, CMD_MOTOR_TORQUE, CMD_WRENCH
 
-__all__ = ['COMMAND_TOPICS', 'LIMIT_NAMES', 'REJECT_KINDS', 'CommandIntake', 'Rejection',
-           'check_current', 'check_motor_torque', 'check_wrench']
+__all__ = ['COMMAND_QUEUE_DEPTH', 'COMMAND_TOPICS', 'LIMIT_NAMES', 'REJECT_KINDS',
+           'CommandIntake', 'Rejection', 'check_current', 'check_motor_torque', 'check_wrench']
 
 TOPIC_WRENCH, TOPIC_MOTOR, TOPIC_CURRENT = CMD_WRENCH.name, CMD_MOTOR_TORQUE.name, CMD_CURRENT.name
 COMMAND_TOPICS = (TOPIC_WRENCH, TOPIC_MOTOR, TOPIC_CURRENT)
 #: rejection categories counted in ~/status
-REJECT_KINDS = ('nonfinite', 'length', 'magnitude', 'frame')
+REJECT_KINDS = ('nonfinite', 'length', 'magnitude', 'frame', 'format')
+#: history depth of the node's command subscriptions (messages): a burst of this many waits
+#: for the executor instead of overwriting older commands (1 s at 1 kHz, 0.1 s at 10 kHz)
+COMMAND_QUEUE_DEPTH = 1000
 #: the live ``node.*`` limits the checks use
 LIMIT_NAMES = ('max_force', 'max_torque', 'max_motor_torque', 'max_current')
 #: wall-clock seconds between two warnings about the same (topic, problem)
@@ -172,6 +188,33 @@ class CommandIntake:
         rej = check_motor_torque(values, self.limits['max_motor_torque'])
         return self._take(TOPIC_MOTOR, U_MOTOR, values, rej)
 
+    def submit_wrench_cdr(self, raw: bytes | memoryview) -> bool:
+        """Parse and submit a serialized ``geometry_msgs/WrenchStamped``."""
+        try:
+            frame_id, values = parse_wrench_stamped(raw)
+        except CommandFormatError as exc:
+            return self._take(TOPIC_WRENCH, U_WRENCH, (), Rejection('format', f'{TOPIC_WRENCH}: '
+                                                                          f'{exc}'))
+        return self.submit_wrench(frame_id, values)
+
+    def submit_motor_cdr(self, raw: bytes | memoryview) -> bool:
+        """Parse and submit a serialized ``std_msgs/Float64MultiArray``."""
+        try:
+            values = parse_float64_array(raw)
+        except CommandFormatError as exc:
+            return self._take(TOPIC_MOTOR, U_MOTOR, (), Rejection('format', f'{TOPIC_MOTOR}: '
+                                                                        f'{exc}'))
+        return self.submit_motor(values)
+
+    def submit_current_cdr(self, raw: bytes | memoryview) -> bool:
+        """Parse and submit a serialized ``geometry_msgs/Vector3Stamped``."""
+        try:
+            frame_id, values = parse_vector3_stamped(raw)
+        except CommandFormatError as exc:
+            return self._take(TOPIC_CURRENT, U_CURRENT, (),
+                              Rejection('format', f'{TOPIC_CURRENT}: {exc}'))
+        return self.submit_current(frame_id, values)
+
     def submit_current(self, frame_id: str, values: Sequence[float]) -> bool:
         """Validate a current command; if valid it becomes pending (it never times out)."""
         rej = check_current(frame_id, values, self.world_frame, self.limits['max_current'])
@@ -183,8 +226,10 @@ class CommandIntake:
             self._reject(topic, rej)
             return False
         with self._lock:
-            self.pending[sl] = [float(v) for v in values]
-            self._sources.append(topic)
+            self.pending[sl] = values
+            sources = self._sources
+            if not sources or sources[-1] != topic:  # a flood appends once, not per message
+                sources.append(topic)
             if topic in self._last_cmd:
                 self._last_cmd[topic] = self.step
         self.accepted[topic] += 1
@@ -201,6 +246,14 @@ class CommandIntake:
             self._warned[key] = (now, 0)
         else:
             self._warned[key] = (last, suppressed + 1)
+
+    @property
+    def received(self) -> dict[str, int]:
+        """Return the commands received per topic (accepted + rejected)."""
+        out = dict(self.accepted)
+        for (topic, _kind), count in self.rejected.items():
+            out[topic] += count
+        return out
 
     @property
     def rejected_total(self) -> int:
