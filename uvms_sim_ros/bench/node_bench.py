@@ -12,7 +12,13 @@ to everything it publishes, like a real consumer would. Cases:
   (``/proc/<pid>/stat`` utime + stime over the window);
 * ``rtf0``: real_time_factor 0 (as fast as possible, publishing on) for ``--fast-duration`` s
   (10): achieved speed-up;
-* the same two with recording (``node.record_path``, MCAP) unless ``--no-record``.
+* the same two with recording (``node.record_path``, MCAP) unless ``--no-record``;
+* ``flood<R>`` (``--flood R``, repeatable): real_time_factor 1 while a controller stand-in
+  (:mod:`uvms_sim_ros.bench.command_flood`, its own process) publishes ``cmd/wrench`` and
+  ``cmd/motor_torque`` at R Hz each for ``--duration`` s, with and without recording: RTF,
+  lateness, commands sent, received by the node (``accepted.*`` + ``rejected.*`` of
+  ``~/status`` after the queues drained), lost (sent - received) and the rate the publisher
+  achieved. ``--flood-only`` skips the other cases.
 
 Prints a table, optionally writes JSON (``--json``). Example: ``uvms_node_bench --duration 30``.
 """
@@ -56,6 +62,15 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
+def _rss_mb(pid: int) -> float:
+    """Return the resident set size (MB) of process ``pid`` (Linux /proc)."""
+    with open(f'/proc/{pid}/status', encoding='ascii') as f:
+        for line in f:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    return float('nan')
+
+
 class _Listener:
     """Client node: counts the outputs, keeps the last /clock and ~/status."""
 
@@ -92,7 +107,8 @@ class _Listener:
 
 def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
              context: Any, executor: Any, extra: list[str] | None = None,
-             command_rate: float = 0.0) -> dict[str, Any]:
+             command_rate: float = 0.0, flood_rate: float = 0.0,
+             domain: int = 0) -> dict[str, Any]:
     """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures.
 
     ``command_rate`` > 0 also publishes a small ``cmd/wrench`` at that rate (Hz, wall clock)
@@ -132,6 +148,16 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         end_settle = time.monotonic() + 1.0
         while time.monotonic() < end_settle:
             executor.spin_once(timeout_sec=0.05)
+        flood = None
+        if flood_rate > 0.0:
+            flood = subprocess.Popen(
+                [sys.executable, '-m', 'uvms_sim_ros.bench.command_flood', '--rate',
+                 str(flood_rate), '--duration', str(duration), '--domain', str(domain)],
+                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, text=True)
+            assert flood.stdout is not None
+            ready = flood.stdout.readline()
+            if '"ready"' not in ready:
+                raise RuntimeError(f'command_flood did not start: {ready!r}')
         counts0 = dict(listener.counts)
         clock0 = listener.clock
         hist0 = parse_histogram(listener.status.get('lateness_histogram_10us_total', ''))
@@ -139,12 +165,26 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
             timer.reset()
         cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
         end = wall0 + duration
+        # memory: from one minute into a long run (start-up allocations done), else the start
+        rss_at = wall0 + (60.0 if duration > 120.0 else 0.0)
+        rss0 = None
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
+            if rss0 is None and time.monotonic() >= rss_at:
+                rss0 = _rss_mb(proc.pid)
+        rss1 = _rss_mb(proc.pid)
         cpu1, wall1 = _cpu_seconds(proc.pid), time.monotonic()
         clock1 = listener.clock
         counts1 = dict(listener.counts)
         status = dict(listener.status)
+        if flood is not None:
+            flood_out, _ = flood.communicate(timeout=60)
+            flood_result = json.loads(flood_out.strip().splitlines()[-1])
+            sent = sum(flood_result['sent'].values())
+            drain = time.monotonic() + 10.0       # the queues drain, ~/status reports it
+            while time.monotonic() < drain and _received(listener.status) < sent:
+                executor.spin_once(timeout_sec=0.05)
+            flood_status = dict(listener.status)
     finally:
         executor.remove_node(listener.node)
         listener.node.destroy_node()
@@ -164,6 +204,9 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         'cpu_share_of_one_core': (cpu1 - cpu0) / wall,
         'topic_rates_hz': {k: (counts1[k] - counts0[k]) / wall for k in counts1},
         'exit_code': proc.returncode,
+        'rss_mb_end': rss1,
+        'rss_growth_mb': rss1 - (rss0 if rss0 is not None else rss1),
+        'rss_from_s': rss_at - wall0,
     }
     if rtf > 0:
         # lateness over the measurement window: difference of two cumulative histograms
@@ -179,12 +222,29 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
             'overruns': int(status.get('overruns_total', '0')),
             'startup_lateness_max_ms': float(status.get('lateness_max_ms_total', 'nan')),
         })
+    if flood_rate > 0.0:
+        received = _received(flood_status)
+        result.update({
+            'flood_rate_hz_per_topic': flood_rate,
+            'commands_sent': sent, 'commands_received': received,
+            'commands_accepted': sum(int(v) for k, v in flood_status.items()
+                                     if k.startswith('accepted.')),
+            'commands_lost': sent - received,
+            'publisher_hz_per_topic': flood_result['achieved_hz_per_topic'],
+            'publisher_worst_lag_ms': flood_result['worst_lag_ms'],
+        })
     if record_dir is not None:
         result['record_dropped'] = int(status.get('record_dropped', '0'))
         result['bag_finalized'] = (record_dir / name / 'metadata.yaml').exists()
     if proc.returncode != 0 or 'Traceback' in (out or ''):
         result['output'] = out
     return result
+
+
+def _received(status: dict[str, str]) -> int:
+    """Commands the node received: accepted plus rejected, from ``~/status``."""
+    return sum(int(v) for k, v in status.items()
+               if k.startswith('accepted.') or (k.startswith('rejected.') and k.count('.') > 1))
 
 
 def _cell(r: dict[str, Any], key: str, fmt: str) -> str:
@@ -203,6 +263,19 @@ def _table(results: list[dict[str, Any]]) -> str:
             f'{f("lateness_p50_ms", ">8.3f"):>8} {f("lateness_p99_ms", ">8.3f"):>8} '
             f'{f("lateness_max_ms", ">8.3f"):>8} {f("late_ticks", ">6d"):>6} '
             f'{r["topic_rates_hz"]["odom"]:>8.1f}')
+    floods = [r for r in results if 'commands_sent' in r]
+    if floods:
+        lines.append('')
+        lines.append(f'{"case":<14} {"rec":<4} {"Hz/topic":>8} {"pub Hz":>8} {"sent":>8} '
+                     f'{"received":>8} {"lost":>6} {"RTF":>7} {"p99 ms":>8} {"max ms":>8}')
+        for r in floods:
+            lines.append(
+                f'{r["case"]:<14} {"yes" if r["recording"] else "no":<4} '
+                f'{r["flood_rate_hz_per_topic"]:>8.0f} {r["publisher_hz_per_topic"]:>8.1f} '
+                f'{r["commands_sent"]:>8d} {r["commands_received"]:>8d} '
+                f'{r["commands_lost"]:>6d} {r["rtf_achieved"]:>7.4f} '
+                f'{_cell(r, "lateness_p99_ms", ">8.3f"):>8} '
+                f'{_cell(r, "lateness_max_ms", ">8.3f"):>8}')
     return '\n'.join(lines)
 
 
@@ -221,6 +294,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--fast-publish-rate', type=float, default=0.0,
                     help='node.publish_rate (Hz) of the real_time_factor 0 cases (default: the '
                          'node default, 100)')
+    ap.add_argument('--flood', type=float, action='append', default=[], metavar='HZ',
+                    help='also run a command flood of HZ per topic on cmd/wrench and '
+                         'cmd/motor_torque, with and without recording (repeatable)')
+    ap.add_argument('--keep-bags', type=Path, metavar='DIR',
+                    help='record the bags into DIR (kept) instead of a temporary directory')
+    ap.add_argument('--flood-only', action='store_true', help='run only the flood cases')
+    ap.add_argument('--record-only', action='store_true',
+                    help='run only the recording cases (a soak: --flood 1000 --flood-only '
+                         '--record-only --duration 600 --keep-bags DIR)')
     ap.add_argument('--json', type=Path, help='also write the results to this JSON file')
     args = ap.parse_args(argv)
 
@@ -233,26 +315,35 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init(context=context, domain_id=args.domain)
     executor = SingleThreadedExecutor(context=context)
     results = []
-    tmp = Path(tempfile.mkdtemp(prefix='uvms_node_bench_'))
+    tmp = args.keep_bags or Path(tempfile.mkdtemp(prefix='uvms_node_bench_'))
     try:
-        cases = [('rtf1', args.duration, 1.0, None), ('rtf0', args.fast_duration, 0.0, None)]
-        if not args.no_record:
-            cases += [('rtf1_record', args.duration, 1.0, tmp),
-                      ('rtf0_record', args.fast_duration, 0.0, tmp)]
-        for name, duration, rtf, rec in cases:
+        cases = [] if args.flood_only else [('rtf1', args.duration, 1.0, None, 0.0),
+                                            ('rtf0', args.fast_duration, 0.0, None, 0.0)]
+        if not args.no_record and not args.flood_only:
+            cases += [('rtf1_record', args.duration, 1.0, tmp, 0.0),
+                      ('rtf0_record', args.fast_duration, 0.0, tmp, 0.0)]
+        for hz in args.flood:
+            cases.append((f'flood{hz:g}', args.duration, 1.0, None, hz))
+            if not args.no_record:
+                cases.append((f'flood{hz:g}_record', args.duration, 1.0, tmp, hz))
+        if args.record_only:
+            cases = [c for c in cases if c[3] is not None]
+        for name, duration, rtf, rec, flood in cases:
             print(f'[uvms_node_bench] {name}: {duration:g} s ...', flush=True)
             extra = []
             if rtf == 0.0 and args.fast_publish_rate > 0.0:
                 extra = ['-p', f'node.publish_rate:={args.fast_publish_rate}']
             results.append(run_case(name, duration, rtf, rec, context, executor, extra=extra,
-                                    command_rate=args.command_rate))
+                                    command_rate=args.command_rate, flood_rate=flood,
+                                    domain=args.domain))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
         return 130
     finally:
         executor.shutdown(timeout_sec=2.0)
         rclpy.try_shutdown(context=context)
-        shutil.rmtree(tmp, ignore_errors=True)
+        if args.keep_bags is None:
+            shutil.rmtree(tmp, ignore_errors=True)
     print(_table(results))
     print(f'(CPU = share of one core of the uvms_sim process; lateness = tick start after its '
           f'deadline, 10 us bins, over the measured window; {os.cpu_count()} cores; load '
