@@ -193,8 +193,8 @@ class CommandIntake:
         try:
             frame_id, values = parse_wrench_stamped(raw)
         except CommandFormatError as exc:
-            return self._take(TOPIC_WRENCH, U_WRENCH, (), Rejection('format', f'{TOPIC_WRENCH}: '
-                                                                          f'{exc}'))
+            return self._take(TOPIC_WRENCH, U_WRENCH, (),
+                              Rejection('format', f'{TOPIC_WRENCH}: {exc}'))
         return self.submit_wrench(frame_id, values)
 
     def submit_motor_cdr(self, raw: bytes | memoryview) -> bool:
@@ -202,8 +202,8 @@ class CommandIntake:
         try:
             values = parse_float64_array(raw)
         except CommandFormatError as exc:
-            return self._take(TOPIC_MOTOR, U_MOTOR, (), Rejection('format', f'{TOPIC_MOTOR}: '
-                                                                        f'{exc}'))
+            return self._take(TOPIC_MOTOR, U_MOTOR, (),
+                              Rejection('format', f'{TOPIC_MOTOR}: {exc}'))
         return self.submit_motor(values)
 
     def submit_current_cdr(self, raw: bytes | memoryview) -> bool:
