@@ -588,3 +588,5 @@ def test_a_burst_of_commands_is_not_lost(make_sim, tmp_path):
     data = open_bag(bag)
     assert len(data.cmd_motor_torque) == n + 1
     assert len(data.cmd_wrench) == n
+    assert f'cmd/motor_torque: received {n + 1}, accepted {n}, rejected 1' in \
+        data.custom_data['uvms_sim_ros.commands']

@@ -165,6 +165,7 @@ class UVMSSimNode(Node):
         self._stopped = True
         self.loop.stop()
         if self.recording is not None:
+            self.recording.set_custom_data('uvms_sim_ros.commands', self.loop.intake.summary())
             self.recording.close()
 
     def destroy_node(self) -> None:

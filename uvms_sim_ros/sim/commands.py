@@ -255,6 +255,12 @@ class CommandIntake:
             out[topic] += count
         return out
 
+    def summary(self) -> str:
+        """Say per topic how many commands were received, accepted and rejected."""
+        received = self.received
+        return '; '.join(f'{t}: received {received[t]}, accepted {self.accepted[t]}, rejected '
+                         f'{received[t] - self.accepted[t]}' for t in COMMAND_TOPICS)
+
     @property
     def rejected_total(self) -> int:
         """Return the number of rejected commands so far."""

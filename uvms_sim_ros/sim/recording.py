@@ -82,6 +82,10 @@ class NodeRecording:
             return {}
         return {'record_messages': str(rec.messages_written), 'record_dropped': str(rec.dropped)}
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Store ``key: value`` in the bag's metadata ``custom_data`` (written at close)."""
+        self._write(lambda rec: rec.set_custom_data(key, value))
+
     def register_types(self, topics: Iterable[tuple[str, str]]) -> None:
         """Learn the ``(topic, msgtype)`` of topics that are not in the uvms topic table."""
         self._types.update(topics)
