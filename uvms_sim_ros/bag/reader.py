@@ -21,12 +21,13 @@ from typing import Any
 
 import numpy as np
 from rosbags.rosbag2 import Reader
-from uvms_sim_ros.bag.recovery import repair_mcap, repair_sqlite3, storage_file
-from uvms_sim_ros.bag.typestore import typestore
+from uvms_sim_ros.bag.recovery import Recovery, repair_mcap, repair_sqlite3, storage_file
+from uvms_sim_ros.bag.typestore import deserialize
 from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model.rotations import quat_xyzw_to_euler
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.runinfo import RunInfo
+import yaml
 
 __all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'read_raw']
 
@@ -183,6 +184,7 @@ class BagData:
         other_topics: topics that are not uvms topics, ``{absolute name: msgtype}``.
         run_info: the :class:`RunInfo` record, or None when the bag has none.
         custom_data: ``custom_data`` of metadata.yaml (empty for a recovered bag).
+        recovery: for a recovered bag, what its repair kept and dropped; else None.
 
     """
 
@@ -194,6 +196,32 @@ class BagData:
     other_topics: dict[str, str]
     run_info: RunInfo | None
     custom_data: dict[str, str]
+    recovery: Recovery | None = None
+
+    @property
+    def last_ns(self) -> int:
+        """Return the latest bag timestamp (ns, simulation time); 0 for an empty bag."""
+        return max((int(s.t_ns.max()) for s in self.series.values() if len(s)), default=0)
+
+    def recovery_text(self) -> str:
+        """Say what a recovered bag lost (empty text for a finalized bag).
+
+        The messages after the last durability flush are lost; when run_info holds the
+        planned ``node.duration`` the lost simulation time up to it is given too.
+        """
+        if self.recovery is None:
+            return ''
+        last = self.last_ns * 1e-9
+        text = (f'unfinalized bag (the recording process was killed): read up to t = '
+                f'{last:.6f} s, its last durability flush; {self.recovery.describe()}')
+        node = self.run_info.extra.get('node') if self.run_info is not None else None
+        duration = float(node.get('duration', 0.0) or 0.0) if isinstance(node, Mapping) else 0.0
+        if duration > last:
+            text += (f'; the run was to last {duration:g} s: {duration - last:.6f} s of '
+                     'simulation time lost')
+        else:
+            text += '; the simulation time lost after it is not in the file'
+        return text + '. uvms_bag_repair writes a complete copy.'
 
     def has(self, name: str) -> bool:
         """Tell whether the topic ``name`` (relative or ``/clock``) has messages."""
@@ -260,20 +288,42 @@ def _footer_ok(path: Path) -> bool:
         return f.read(8) == b'\x89MCAP0\r\n'
 
 
+def _one_line(exc: BaseException) -> str:
+    """``Type: text`` of an exception on one line (YAML errors span several)."""
+    return f'{type(exc).__name__}: ' + ' '.join(str(exc).split())
+
+
+def _check_metadata(path: Path) -> None:
+    """Raise a one-line BagError unless ``path`` holds rosbag2 metadata (a YAML mapping)."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding='utf-8', errors='replace'))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' at line {mark.line + 1}' if mark is not None else ''
+        problem = getattr(exc, 'problem', None) or 'broken YAML'
+        raise BagError(f'{path}: not valid YAML{where}: {problem}', path=path) from exc
+    if not isinstance(data, dict) or not isinstance(data.get('rosbag2_bagfile_information'),
+                                                    dict):
+        raise BagError(f'{path}: not rosbag2 metadata: expected a mapping with the key '
+                       f'rosbag2_bagfile_information, got {type(data).__name__}', path=path)
+
+
 def _storage_name(store: Path) -> str:
     return 'mcap' if store.suffix == '.mcap' else 'sqlite3'
 
 
-def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]:
-    """(path rosbags should read, storage name, recovered?)."""
+def _source(path: Path, recover: bool | str, tmp: str
+            ) -> tuple[Path, str, Recovery | None]:
+    """(path rosbags should read, storage name, what a repair kept or None)."""
     if not path.exists():
         raise BagError(f'{path}: no such bag (neither a directory nor a file exists)', path=path)
     if path.is_dir():
         store = storage_file(path)
         if (path / 'metadata.yaml').exists():
+            _check_metadata(path / 'metadata.yaml')
             damaged = store.suffix == '.mcap' and not _footer_ok(store)
             if not (damaged and recover is True):
-                return path, _storage_name(store), False
+                return path, _storage_name(store), None
         elif recover is False:
             raise BagError(f'{path}: the bag was not finalized (no metadata.yaml); '
                            'pass recover=True to read it up to its last flush', path=path)
@@ -283,13 +333,13 @@ def _source(path: Path, recover: bool | str, tmp: str) -> tuple[Path, str, bool]
             raise BagError(f'{path}: not a bag: expected a bag directory or a .mcap/.db3 file',
                            path=path)
         if store.suffix == '.db3' or _footer_ok(store) or recover is False:
-            return store, _storage_name(store), False
+            return store, _storage_name(store), None
     fixed = Path(tmp) / store.name
     if store.suffix == '.mcap':
-        repair_mcap(store, fixed)
+        recovery = repair_mcap(store, fixed)
     else:
-        repair_sqlite3(store, fixed)
-    return fixed, _storage_name(store), True
+        recovery = repair_sqlite3(store, fixed)
+    return fixed, _storage_name(store), recovery
 
 
 def _messages(reader: Any, recovered: bool) -> Iterator[tuple[Any, int, bytes]]:
@@ -325,7 +375,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
     path = Path(path)
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
-        source, storage, recovered = _source(path, recover, tmp)
+        source, storage, recovery = _source(path, recover, tmp)
+        recovered = recovery is not None
         rows: dict[str, list[dict[str, Any]]] = {}
         stamps: dict[str, list[int]] = {}
         types: dict[str, str] = {}
@@ -342,7 +393,6 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                         raise BagError(f'{path}: topic {topic!r} has type {msgtype}, expected '
                                        f'{tp.TOPIC_BY_NAME[rel].msgtype}', path=path)
                     types[topic] = msgtype
-                store = typestore()
                 counts: Counter[str] = Counter()
                 for conn, t_ns, raw in _messages(reader, recovered):
                     rel = tp.relative_name(conn.topic, ns)
@@ -350,12 +400,12 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                         counts[conn.topic] += 1
                         continue
                     try:
-                        msg = store.deserialize_cdr(raw, conn.msgtype)
+                        msg = deserialize(raw, conn.msgtype)
                         row = _DECODERS[rel](msg)
                     except Exception as exc:  # noqa: BLE001 - any decode failure is corrupt data
                         raise BagError(f'{path}: corrupt message on {conn.topic!r} at t = '
                                        f'{t_ns * 1e-9:.9f} s ({conn.msgtype}): '
-                                       f'{type(exc).__name__}: {exc}', path=path) from exc
+                                       f'{_one_line(exc)}', path=path) from exc
                     rows.setdefault(rel, []).append(row)
                     stamps.setdefault(rel, []).append(t_ns)
                     counts[conn.topic] += 1
@@ -367,8 +417,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            what = 'truncated or corrupt bag'
-            raise BagError(f'{path}: {what}: {type(exc).__name__}: {exc}', path=path) from exc
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
+                           path=path) from exc
 
     series: dict[str, Series] = {}
     for rel, spec_rows in rows.items():
@@ -384,7 +434,8 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
         except ValueError as exc:
             raise BagError(f'{path}: bad run_info record: {exc}', path=path) from exc
     return BagData(path=path, storage=storage, namespace=ns, recovered=recovered,
-                   series=series, other_topics=other, run_info=run_info, custom_data=custom)
+                   series=series, other_topics=other, run_info=run_info, custom_data=custom,
+                   recovery=recovery)
 
 
 @dataclass(frozen=True)
@@ -408,7 +459,8 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
     path = Path(path)
 
     with tempfile.TemporaryDirectory(prefix='uvms_bag_') as tmp:
-        source, _, recovered = _source(path, recover, tmp)
+        source, _, recovery = _source(path, recover, tmp)
+        recovered = recovery is not None
         try:
             with Reader(source) as reader:
                 custom = dict(reader.storage.metadata.custom or {}) \
@@ -427,6 +479,6 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            raise BagError(f'{path}: truncated or corrupt bag: {type(exc).__name__}: {exc}',
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
                            path=path) from exc
     return out, ns

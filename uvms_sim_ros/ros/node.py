@@ -6,8 +6,9 @@ A thin ROS adapter around the ROS-free core in :mod:`uvms_sim_ros.sim`:
 
 * parameters: ``model.*`` and ``node.*`` declared from their schemas
   (:mod:`uvms_sim_ros.ros.parameters`), live changes handed to the loop and the intake;
-* commands: each ``cmd/*`` message is recorded as received and its values handed to the
-  :class:`~uvms_sim_ros.sim.commands.CommandIntake` (validation, pending input);
+* commands: subscribed serialized (``raw=True``); each ``cmd/*`` message is recorded as
+  received (its bytes) and handed to the :class:`~uvms_sim_ros.sim.commands.CommandIntake`
+  (parsing, validation, pending input);
 * the loop: :class:`~uvms_sim_ros.sim.loop.SimulationLoop` runs in its own thread and gives
   back the serialized outputs, which go to the publishers as they are (a serialized publish);
 * services ``~/reset``, ``~/pause``, ``~/step`` and the status ``~/status``.
@@ -20,6 +21,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
+import signal
 import sys
 from typing import Any
 
@@ -32,7 +35,6 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -40,20 +42,16 @@ from std_srvs.srv import SetBool, Trigger
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.sensor_params import load_sensor_params
-from uvms_sim_ros.ros.messages import (
-    current_values,
-    message_class,
-    motor_values,
-    wrench_values,
-)
+from uvms_sim_ros.ros.messages import message_class
 from uvms_sim_ros.ros.parameters import (
     check_live_parameter,
+    check_params_files,
     declare_all,
     read_model_params,
     read_node_config,
 )
 from uvms_sim_ros.ros.sensor_parameters import declare_sensors, read_sensor_params
-from uvms_sim_ros.sim.commands import LIMIT_NAMES
+from uvms_sim_ros.sim.commands import COMMAND_QUEUE_DEPTH, LIMIT_NAMES
 from uvms_sim_ros.sim.config import load_node_defaults
 from uvms_sim_ros.sim.loop import SimulationLoop
 from uvms_sim_ros.sim.recording import NodeRecording
@@ -158,10 +156,13 @@ class UVMSSimNode(Node):
             loop.streams.append(SensorStream(loop.model, self.sensors, loop.x0,
                                              cfg.frame_prefix))
         intake = loop.intake
-        self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, qos)
+        cmd_qos = QoSProfile(depth=COMMAND_QUEUE_DEPTH)
+        self.create_subscription(WrenchStamped, tp.CMD_WRENCH.name, self._on_wrench, cmd_qos,
+                                 raw=True)
         self.create_subscription(Float64MultiArray, tp.CMD_MOTOR_TORQUE.name, self._on_motor,
-                                 qos)
-        self.create_subscription(Vector3Stamped, tp.CMD_CURRENT.name, self._on_current, qos)
+                                 cmd_qos, raw=True)
+        self.create_subscription(Vector3Stamped, tp.CMD_CURRENT.name, self._on_current,
+                                 cmd_qos, raw=True)
         self._intake = intake
         self.create_service(Trigger, '~/reset', self._srv_reset)
         self.create_service(SetBool, '~/pause', self._srv_pause)
@@ -198,6 +199,7 @@ class UVMSSimNode(Node):
         self._stopped = True
         self.loop.stop()
         if self.recording is not None:
+            self.recording.set_custom_data('uvms_sim_ros.commands', self.loop.intake.summary())
             self.recording.close()
 
     def destroy_node(self) -> None:
@@ -213,7 +215,16 @@ class UVMSSimNode(Node):
     def _log(self, level: str, text: str) -> None:
         """Log through rclpy, or to stderr once the context is shut down (no rosout)."""
         if rclpy.ok(context=self.context):
-            getattr(self.get_logger(), level)(text)
+            # one call site per severity: rclpy refuses a call site that changes severity
+            logger = self.get_logger()
+            if level == 'error':
+                logger.error(text)
+            elif level == 'warning':
+                logger.warning(text)
+            elif level == 'debug':
+                logger.debug(text)
+            else:
+                logger.info(text)
         else:
             print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr)
 
@@ -247,21 +258,21 @@ class UVMSSimNode(Node):
                 raise
 
     # ------------------------------------------------------------------ commands
-    def _record(self, topic: str, msg: Any) -> None:
+    def _record(self, topic: str, raw: bytes) -> None:
         if self.recording is not None and self.recording.active:
-            self.recording.write(topic, serialize_message(msg), self.loop.t_ns())
+            self.recording.write(topic, raw, self.loop.t_ns())
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        self._record(tp.CMD_WRENCH.name, msg)
-        self._intake.submit_wrench(*wrench_values(msg))
+    def _on_wrench(self, raw: bytes) -> None:
+        self._record(tp.CMD_WRENCH.name, raw)
+        self._intake.submit_wrench_cdr(raw)
 
-    def _on_motor(self, msg: Float64MultiArray) -> None:
-        self._record(tp.CMD_MOTOR_TORQUE.name, msg)
-        self._intake.submit_motor(motor_values(msg))
+    def _on_motor(self, raw: bytes) -> None:
+        self._record(tp.CMD_MOTOR_TORQUE.name, raw)
+        self._intake.submit_motor_cdr(raw)
 
-    def _on_current(self, msg: Vector3Stamped) -> None:
-        self._record(tp.CMD_CURRENT.name, msg)
-        self._intake.submit_current(*current_values(msg))
+    def _on_current(self, raw: bytes) -> None:
+        self._record(tp.CMD_CURRENT.name, raw)
+        self._intake.submit_current_cdr(raw)
 
     # ------------------------------------------------------------------ services
     def _srv_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
@@ -316,6 +327,20 @@ def _make_executor() -> Any:
     return SingleThreadedExecutor()
 
 
+def _rcl_error_text(exc: BaseException) -> str:
+    """One line from an RCLError: without rcl's ``, at file.c:line`` source locations."""
+    text = re.sub(r',? at /[^,]*\.c:\d+', '', str(exc))
+    return ' '.join(text.replace('failed to initialize rcl: ', '').split())
+
+
+def _stopping(node: UVMSSimNode) -> None:
+    """Let a second Ctrl-C or SIGTERM during shutdown say so instead of interrupting it."""
+    def again(signum: int, frame: Any) -> None:
+        print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, again)
+
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
     argv = sys.argv[1:] if args is None else list(args)
@@ -325,7 +350,16 @@ def main(args: list[str] | None = None) -> int:
     # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a
     # busy holder (the bag writer, a burst of callbacks) to let go: keep that short.
     sys.setswitchinterval(float(os.environ.get('UVMS_SIM_SWITCH_INTERVAL', '0.0005')))
-    rclpy.init(args=args)
+    try:
+        check_params_files(argv)
+    except ConfigError as exc:
+        print(f'uvms_sim: invalid --params-file: {exc}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - RCLError: a bad --params-file or ROS argument
+        print(f'uvms_sim: invalid ROS arguments: {_rcl_error_text(exc)}', file=sys.stderr)
+        return 2
     try:
         node = UVMSSimNode()
     except ConfigError as exc:
@@ -356,10 +390,13 @@ def main(args: list[str] | None = None) -> int:
         if rclpy.ok():
             raise
     finally:
+        _stopping(node)
         node.stop()
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         rclpy.try_shutdown()
+        for sig in (signal.SIGINT, signal.SIGTERM):  # nothing left to interrupt: no -2 exit
+            signal.signal(sig, signal.SIG_IGN)
     return 1 if node.loop.failed is not None else 0
 
 
