@@ -94,6 +94,7 @@ setup(
             'uvms_node_bench = uvms_sim_ros.bench.node_bench:main',
             'uvms_demo = uvms_sim_ros.ros.demo_run:main',
             'uvms_bag_plot = uvms_sim_ros.bag.plot:main',
+            'uvms_estimator_example = uvms_sim_ros.ros.estimator_example:main',
         ],
     },
 )
