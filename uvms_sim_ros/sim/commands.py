@@ -190,30 +190,26 @@ class CommandIntake:
 
     def submit_wrench_cdr(self, raw: bytes | memoryview) -> bool:
         """Parse and submit a serialized ``geometry_msgs/WrenchStamped``."""
-        try:
-            frame_id, values = parse_wrench_stamped(raw)
-        except CommandFormatError as exc:
-            return self._take(TOPIC_WRENCH, U_WRENCH, (),
-                              Rejection('format', f'{TOPIC_WRENCH}: {exc}'))
-        return self.submit_wrench(frame_id, values)
+        return self._submit_cdr(TOPIC_WRENCH, U_WRENCH, raw,
+                                lambda data: self.submit_wrench(*parse_wrench_stamped(data)))
 
     def submit_motor_cdr(self, raw: bytes | memoryview) -> bool:
         """Parse and submit a serialized ``std_msgs/Float64MultiArray``."""
-        try:
-            values = parse_float64_array(raw)
-        except CommandFormatError as exc:
-            return self._take(TOPIC_MOTOR, U_MOTOR, (),
-                              Rejection('format', f'{TOPIC_MOTOR}: {exc}'))
-        return self.submit_motor(values)
+        return self._submit_cdr(TOPIC_MOTOR, U_MOTOR, raw,
+                                lambda data: self.submit_motor(parse_float64_array(data)))
 
     def submit_current_cdr(self, raw: bytes | memoryview) -> bool:
         """Parse and submit a serialized ``geometry_msgs/Vector3Stamped``."""
+        return self._submit_cdr(TOPIC_CURRENT, U_CURRENT, raw,
+                                lambda data: self.submit_current(*parse_vector3_stamped(data)))
+
+    def _submit_cdr(self, topic: str, sl: slice, raw: bytes | memoryview,
+                    parse_and_submit: Callable[[bytes | memoryview], bool]) -> bool:
+        """Run ``parse_and_submit(raw)``; bytes that are no such message count as 'format'."""
         try:
-            frame_id, values = parse_vector3_stamped(raw)
+            return parse_and_submit(raw)
         except CommandFormatError as exc:
-            return self._take(TOPIC_CURRENT, U_CURRENT, (),
-                              Rejection('format', f'{TOPIC_CURRENT}: {exc}'))
-        return self.submit_current(frame_id, values)
+            return self._take(topic, sl, (), Rejection('format', f'{topic}: {exc}'))
 
     def submit_current(self, frame_id: str, values: Sequence[float]) -> bool:
         """Validate a current command; if valid it becomes pending (it never times out)."""
