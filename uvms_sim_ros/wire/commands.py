@@ -94,30 +94,27 @@ class _Cursor:
                                      'field')
 
 
-def parse_wrench_stamped(raw: bytes | memoryview) -> tuple[str, tuple[float, ...]]:
-    """Return (frame id, (f_x, f_y, f_z N, tau_x, tau_y, tau_z N m)) of a WrenchStamped."""
-    what = 'geometry_msgs/msg/WrenchStamped'
+def _parse_stamped_doubles(raw: bytes | memoryview, what: str,
+                           count: int) -> tuple[str, tuple[float, ...]]:
+    """Return (frame id, ``count`` float64) of a message that is a header then doubles."""
     try:
         cur = _Cursor(raw, what)
         frame = cur.header()
-        values = cur.doubles(6)
+        values = cur.doubles(count)
     except struct.error as exc:
         raise CommandFormatError(f'{what}: {exc}') from exc
     cur.done(what)
     return frame, values
+
+
+def parse_wrench_stamped(raw: bytes | memoryview) -> tuple[str, tuple[float, ...]]:
+    """Return (frame id, (f_x, f_y, f_z N, tau_x, tau_y, tau_z N m)) of a WrenchStamped."""
+    return _parse_stamped_doubles(raw, 'geometry_msgs/msg/WrenchStamped', 6)
 
 
 def parse_vector3_stamped(raw: bytes | memoryview) -> tuple[str, tuple[float, ...]]:
     """Return (frame id, (x, y, z)) of a Vector3Stamped."""
-    what = 'geometry_msgs/msg/Vector3Stamped'
-    try:
-        cur = _Cursor(raw, what)
-        frame = cur.header()
-        values = cur.doubles(3)
-    except struct.error as exc:
-        raise CommandFormatError(f'{what}: {exc}') from exc
-    cur.done(what)
-    return frame, values
+    return _parse_stamped_doubles(raw, 'geometry_msgs/msg/Vector3Stamped', 3)
 
 
 def parse_float64_array(raw: bytes | memoryview) -> tuple[float, ...]:
