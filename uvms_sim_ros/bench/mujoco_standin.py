@@ -37,6 +37,7 @@ import math
 from typing import Any
 
 import numpy as np
+from uvms_sim_ros.model.kernel_data import combine_inertials, rigid_bodies
 from uvms_sim_ros.model.model import end_effector_body
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import euler_to_quat
@@ -55,18 +56,6 @@ def mujoco_version() -> str | None:
     return str(mujoco.__version__)
 
 
-def _combine(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray,
-                                                                         np.ndarray]:
-    """Mass, CG and inertia about the CG of rigidly joined parts (mass, CG, inertia at CG)."""
-    mass = float(sum(m for m, _, _ in parts))
-    com = np.sum([m * c for m, c, _ in parts], axis=0) / mass
-    inertia = np.zeros((3, 3))
-    for m, c, ic in parts:
-        d = c - com
-        inertia += ic + m * (float(d @ d) * np.eye(3) - np.outer(d, d))
-    return mass, com, inertia
-
-
 def _inertial(mass: float, com: np.ndarray, inertia: np.ndarray) -> str:
     full = (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
             inertia[1, 2])
@@ -80,17 +69,10 @@ def _v(a: Any) -> str:
 
 def standin_mjcf(p: UVMSParams) -> str:
     """MJCF text of the rigid stand-in (see the module docstring for every choice)."""
-    zero = np.zeros((3, 3))
     o1 = np.array([p.s_u, p.s_v, p.s_w])
-    hull = _combine([(p.m_v, np.array(p.r_g), np.diag(p.J_G)), (p.m_a[0], o1, zero)])
-    links = []
-    for n in range(2):
-        r = p.d_link[n] / 2
-        ic = np.diag([p.m_link[n] * r * r / 2, p.I_link[n], p.I_link[n]])
-        parts = [(p.m_link[n], np.array([p.l_c[n], 0.0, 0.0]), ic)]
-        if n == 0:
-            parts.append((p.m_a[1], np.array([p.l_link[0], 0.0, 0.0]), zero))
-        links.append(_combine(parts))
+    hull_parts, link_parts = rigid_bodies(p)
+    hull = combine_inertials(hull_parts)
+    links = [combine_inertials(parts) for parts in link_parts]
     arm = [p.N * p.N * p.J_a[n] for n in range(2)]
     damp = [p.c_alpha[n] + p.N * p.N * p.c_beta[n] for n in range(2)]
     quat = euler_to_quat(*p.euler0)

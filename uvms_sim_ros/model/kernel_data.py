@@ -11,6 +11,7 @@ it runs once per model, never in the loop.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 from typing import NamedTuple
@@ -33,7 +34,8 @@ from uvms_sim_ros.model.kernel_layout import (
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import euler_to_quat, rot_y
 
-__all__ = ['Geometry', 'KernelArgs', 'build_kernel_params', 'geometry', 'initial_state',
+__all__ = ['Body', 'Geometry', 'KernelArgs', 'build_kernel_params', 'combine_inertials',
+           'geometry', 'initial_state', 'rigid_bodies',
            'reduction_matrix', 'shift_inertia', 'spatial_inertia']
 
 
@@ -97,28 +99,65 @@ def _link_hydrostatics(p: UVMSParams) -> np.ndarray:
     return hs
 
 
+Body = tuple[float, np.ndarray, np.ndarray]
+
+
+def rigid_bodies(p: UVMSParams) -> tuple[list[Body], list[list[Body]]]:
+    """Return the rigid parts of the hull and each link: (mass kg, CG m, inertia at CG kg m^2).
+
+    Hull coordinates for the hull (its own mass and the actuator at O1), link coordinates for
+    each link (the link as a solid cylinder about its axis; link 1 also carries the actuator at
+    O2). The one definition of the rigid-body data the kernels, the URDF and the MuJoCo
+    stand-in use (docs/MODEL.md §3.1, §7).
+    """
+    zero = np.zeros((3, 3))
+    o1 = np.array([p.s_u, p.s_v, p.s_w])
+    hull = [(p.m_v, np.array(p.r_g), np.diag(p.J_G)), (p.m_a[0], o1, zero)]
+    links = []
+    for n in range(2):
+        rl = p.d_link[n] / 2
+        Ic = np.diag([p.m_link[n] * rl * rl / 2, p.I_link[n], p.I_link[n]])
+        parts = [(p.m_link[n], np.array([p.l_c[n], 0.0, 0.0]), Ic)]
+        if n == 0:
+            parts.append((p.m_a[1], np.array([p.l_link[0], 0.0, 0.0]), zero))
+        links.append(parts)
+    return hull, links
+
+
+def combine_inertials(bodies: Sequence[Body]) -> Body:
+    """Combine rigid bodies (mass kg, CG (3,) m, inertia about the CG (3, 3) kg m^2).
+
+    Returns (total mass, its CG, the inertia about that CG), all in the same coordinates
+    (parallel-axis theorem).
+    """
+    m = float(sum(b[0] for b in bodies))
+    c = sum(b[0] * np.asarray(b[1], dtype=float) for b in bodies) / m
+    inertia = np.zeros((3, 3))
+    for mi, ci, Ii in bodies:
+        d = np.asarray(ci, dtype=float) - c
+        inertia += np.asarray(Ii, dtype=float) + mi * (float(d @ d) * np.eye(3) - np.outer(d, d))
+    return m, np.asarray(c, dtype=float), inertia
+
+
 def _body_inertias(p: UVMSParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inertias of hull, links and rotors at their frame origins; hull added mass alone."""
     geo = geometry(p)
     inert = np.zeros((5, 6, 6))
     o1 = np.array([p.s_u, p.s_v, p.s_w])
-    inert[0] = spatial_inertia(p.m_v, np.array(p.r_g), np.diag(p.J_G))
-    inert[0] += spatial_inertia(p.m_a[0], o1, np.zeros((3, 3)))
+    hull_parts, link_parts = rigid_bodies(p)
+    inert[0] = sum(spatial_inertia(*part) for part in hull_parts)
     ma_hull = np.zeros((6, 6))
     if p.hydrodynamics:
         X, Y, Z, Kp, Mq, Nr = geo.hull_added_mass
         ma_hull = np.diag([Kp, Mq, Nr, X, Y, Z])
     inert[0] += ma_hull
     for n in range(2):
-        rl = p.d_link[n] / 2
-        Ic = np.diag([p.m_link[n] * rl * rl / 2, p.I_link[n], p.I_link[n]])
-        inert[1 + n] = spatial_inertia(p.m_link[n], np.array([p.l_c[n], 0.0, 0.0]), Ic)
+        inert[1 + n] = sum(spatial_inertia(*part) for part in link_parts[n])
         if p.hydrodynamics:
             lat = p.rho * geo.link_volume[n]
             rot = lat * p.l_link[n] ** 2 / 12.0
             A_b = np.diag([0.0, rot, rot, p.added_mass_axial_factor * lat, lat, lat])
             inert[1 + n] += shift_inertia(A_b, np.array([p.l_link[n] / 2, 0.0, 0.0]))
-    inert[1] += spatial_inertia(p.m_a[1], np.array([p.l_link[0], 0.0, 0.0]), np.zeros((3, 3)))
     if p.rotor == 'full':
         for n in range(2):
             Ja = p.J_a[n]
