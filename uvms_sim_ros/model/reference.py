@@ -4,6 +4,9 @@
 
 Used to validate the fixed-step RK4 and in the invariant tests.  Default method and
 tolerances are docs/MODEL.md's: LSODA, rtol 1e-8, atol 1e-10, max_step 0.02 s.
+The quaternion is kept on the unit sphere as the RK4 keeps it (docs/MODEL.md §9): the
+right-hand side is evaluated at the normalised quaternion, a stabilising term
+-QUAT_GAIN (|q|^2 - 1) q pulls the integrated one back, and the returned states are normalised.
 """
 
 from __future__ import annotations
@@ -19,14 +22,27 @@ from uvms_sim_ros.model.model import UVMSModel
 
 InputFn = Callable[[float], np.ndarray]
 
+#: gain (1/s) of the quaternion-norm stabilisation d|q|^2/dt = -2 QUAT_GAIN (|q|^2 - 1) |q|^2
+QUAT_GAIN = 10.0
+
+
+def _unit_quaternion(x: np.ndarray) -> tuple[np.ndarray, float]:
+    """Return x with its quaternion normalised, and |q|^2 of the given x."""
+    n2 = float(x[L.Q] @ x[L.Q])
+    xn = np.array(x, dtype=float)
+    if n2 > 0.0:
+        xn[L.Q] /= np.sqrt(n2)
+    return xn, n2
+
 
 def integrate_reference(model: UVMSModel, x0: np.ndarray, t_eval: np.ndarray,
                         u: np.ndarray | InputFn, method: str = 'LSODA', rtol: float = 1e-8,
                         atol: float = 1e-10, max_step: float = 0.02) -> np.ndarray:
     """States at ``t_eval`` (shape (len(t_eval), NX)) from ``x0`` at ``t_eval[0]``.
 
-    u: constant input vector or a function of time.  The quaternion is not renormalised
-    (the adaptive error control keeps it on the unit sphere to the tolerance).
+    u: constant input vector or a function of time.  The quaternion is renormalised (module
+    docstring): without it, its norm drifts with the error control's tolerance and so do the
+    attitude and the energy (2.5e-5 J over 300 s at the default tolerances).
     Raises DivergenceError if the solver fails or the state leaves the finite range.
     """
     t_eval = np.asarray(t_eval, dtype=float)
@@ -39,7 +55,10 @@ def integrate_reference(model: UVMSModel, x0: np.ndarray, t_eval: np.ndarray,
             return u_const
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
-        return model.rhs(t, x, ufun(t))
+        xn, n2 = _unit_quaternion(x)
+        xd = model.rhs(t, xn, ufun(t))
+        xd[L.Q] -= QUAT_GAIN * (n2 - 1.0) * x[L.Q]
+        return xd
 
     sol = solve_ivp(f, (float(t_eval[0]), float(t_eval[-1])), np.asarray(x0, float),
                     method=method, t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
@@ -50,7 +69,7 @@ def integrate_reference(model: UVMSModel, x0: np.ndarray, t_eval: np.ndarray,
         raise DivergenceError(state_name=name, time=t_bad,
                               message=f'reference integration failed at t = {t_bad:g} s: '
                                       f'{sol.message}')
-    return np.ascontiguousarray(sol.y.T)
+    return np.ascontiguousarray([_unit_quaternion(xk)[0] for xk in sol.y.T])
 
 
 def integrate_rk4(model: UVMSModel, x0: np.ndarray, t_end: float, dt: float,
