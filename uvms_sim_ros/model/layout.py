@@ -42,6 +42,9 @@ INPUT_NAMES: tuple[str, ...] = (
     'f_u', 'f_v', 'f_w', 'tau_p', 'tau_q', 'tau_r', 'tau_beta1', 'tau_beta2',
     'current_x', 'current_y', 'current_z')
 NU_INPUT = 11
+#: the actuator inputs (wrench and motor torques): a row of only these takes the model's current
+NU_ACTUATOR = 8
+U_ACTUATOR = slice(0, 8)
 U_WRENCH = slice(0, 6)
 U_MOTOR = slice(6, 8)
 U_CURRENT = slice(8, 11)

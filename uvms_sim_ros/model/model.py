@@ -19,6 +19,7 @@ from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import forces
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.currents import current_source
 from uvms_sim_ros.model.kernel_data import build_kernel_params, initial_state
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import quat_to_rot, rot_y
@@ -96,6 +97,11 @@ class UVMSModel:
 
     Immutable after construction and re-entrant: every call allocates its own scratch (the
     kernels' ``work`` buffer, ~8 KB), so one model may be used from several threads.
+
+    Inputs: a full row of ``NU_INPUT`` values (``INPUT_NAMES``) states the current explicitly
+    (the node and the bag re-simulation, which record it); a row of the ``NU_ACTUATOR`` = 8
+    actuator values (wrench, motor torques) takes the model's own current, the ``current``
+    parameter (:attr:`current`, docs/MODEL.md §3.3).
     """
 
     def __init__(self, params: UVMSParams) -> None:
@@ -105,20 +111,33 @@ class UVMSModel:
         self.params = params
         self.kp = build_kernel_params(params)
         self.dt_default = params.dt
+        #: the current an actuator-only input row is completed with
+        self.current = current_source(params)
 
     # -- state ---------------------------------------------------------------------------
     def initial_state(self) -> np.ndarray:
         """x(0) per docs/MODEL.md §7 and the initial-state parameters."""
         return initial_state(self.params)
 
-    def _check_inputs(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def full_input(self, u: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Return ``u`` as a full input row: actuator-only rows get the model's current at t."""
+        u = np.ascontiguousarray(u, dtype=float)
+        if u.shape == (L.NU_ACTUATOR,):
+            return self.current.rows(u, float(t), 1.0)[0]
+        return u
+
+    def _check_inputs(self, x: np.ndarray, u: np.ndarray,
+                      t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float)
         if x.shape != (L.NX,):
             raise ValueError(f'state must have shape ({L.NX},), got {x.shape}')
+        if u.shape == (L.NU_ACTUATOR,):
+            u = self.full_input(u, t)
         if u.shape != (L.NU_INPUT,):
-            raise ValueError(f'input must have shape ({L.NU_INPUT},) {L.INPUT_NAMES}, '
-                             f'got {u.shape}')
+            raise ValueError(f'input must have shape ({L.NU_INPUT},) {L.INPUT_NAMES} or '
+                             f'({L.NU_ACTUATOR},) (the actuators; the current is the '
+                             f"model's), got {u.shape}")
         # fast path (called every control period): the sum of finite inputs is finite unless
         # it overflows, and then the exact check below accepts them
         if not math.isfinite(sum(u.tolist())):
@@ -135,7 +154,7 @@ class UVMSModel:
 
     def _rhs_and_mass(self, t: float, x: np.ndarray,
                       u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x, u = self._check_inputs(x, u)
+        x, u = self._check_inputs(x, u, t)
         xd = np.empty(L.NX)
         mass = np.empty((10, 10))
         _raise_on_status(K.rhs_eval(*self.kp, float(t), x, u, xd, mass, np.empty(12),
@@ -148,18 +167,21 @@ class UVMSModel:
 
         Raises DivergenceError naming the first bad state component and the time.
         """
-        x, u = self._check_inputs(x, u)
+        x, u = self._check_inputs(x, u, t)
         return self._advance(x, u.reshape(1, L.NU_INPUT), t, dt, int(n))
 
     def step_seq(self, x: np.ndarray, us: np.ndarray, t: float,
                  dt: float | None = None) -> np.ndarray:
-        """Advance len(us) RK4 steps, step k holding input row us[k] (shape (n, 11)).
+        """Advance len(us) RK4 steps, step k holding input row us[k] (shape (n, 11) or (n, 8)).
 
         One call for a whole sampled input profile (for example a sine evaluated at the start
         of every step): the same result as calling :meth:`step` per row, without the per-call
-        overhead.
+        overhead. Actuator-only rows (n, 8) take the model's current at each step's start.
         """
         us = np.ascontiguousarray(us, dtype=float)
+        if us.ndim == 2 and us.shape[1] == L.NU_ACTUATOR and us.shape[0] > 0:
+            h = self.dt_default if dt is None else float(dt)
+            us = self.current.rows(us, float(t), h)
         if us.ndim != 2 or us.shape[1] != L.NU_INPUT or us.shape[0] == 0:
             raise ValueError(f'inputs must have shape (n, {L.NU_INPUT}), got {us.shape}')
         bad = np.argwhere(~np.isfinite(us))
@@ -197,7 +219,7 @@ class UVMSModel:
 
         Computed by the compiled ``kernels.output_row`` (a few microseconds).
         """
-        x, u = self._check_inputs(x, u)
+        x, u = self._check_inputs(x, u, t)
         row = np.empty(len(L.OUTPUT_COLUMNS))
         _raise_on_status(K.output_row(*self.kp, float(t), x, u, row, np.empty(K.N_WORK)),
                          float(t))

@@ -10,6 +10,10 @@ step start times at once (vectorised) and hands the block to ``UVMSModel.step_se
 input row per physics step) -- one compiled call per output period whatever the profile;
 scenarios whose inputs are constant everywhere use ``UVMSModel.step_n``.
 Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. floor(T rate).
+
+The current [R]: a variant that drives none of the current channels runs in the model's own
+current (the ``current`` parameter of its overrides or preset, docs/MODEL.md §3.3); one that
+drives any of them gives all three (unspecified channels 0).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from uvms_sim_ros.bag.runrecorder import RunRecorder
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, layout, load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
+from uvms_sim_ros.scenario.profiles import Constant
 from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
 from uvms_sim_ros.scenario.schema import Scenario, Variant
 
@@ -72,6 +77,20 @@ def steps_per_sample(dt: float, output_rate: float, source: str = '') -> int:
     return steps_per_period(dt, 1.0 / output_rate, f'{where}output_rate = {output_rate:g} Hz')
 
 
+def variant_profiles(model: UVMSModel, variant: Variant) -> tuple:
+    """Return one Profile per input channel (INPUT_NAMES order) for ``variant`` on ``model``.
+
+    Without a current channel in the variant's inputs the current channels hold the model's
+    current (module docstring).
+    """
+    profiles = list(variant.input_profiles(tuple(INPUT_NAMES)))
+    if not any(name in variant.inputs for name in INPUT_NAMES[layout.U_CURRENT]):
+        current = model.current.values(np.zeros(1))[0]
+        for k, value in zip(range(layout.IU_CURRENT, layout.IU_CURRENT + 3), current.tolist()):
+            profiles[k] = Constant(value)
+    return tuple(profiles)
+
+
 def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None = None,
                 progress: Progress | None = None,
                 bag: str | Path | None = None) -> VariantResult:
@@ -87,7 +106,7 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None 
     n = steps_per_sample(dt, scenario.output_rate, scenario.source)
     t_end = float(scenario.duration if duration is None else duration)
     n_samples = int(math.floor(t_end * scenario.output_rate + 1e-9)) + 1
-    profiles = variant.input_profiles(tuple(INPUT_NAMES))
+    profiles = variant_profiles(model, variant)
     constant_everywhere = all(p.constant_over(0.0, t_end) for p in profiles)
     x = initial_state(model, params, variant)
     recorder = None
