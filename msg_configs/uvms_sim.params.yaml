@@ -80,6 +80,7 @@
       publish_rate: 100.0             # Hz (control period 10 ms = 20 physics steps)
       real_time_factor: 1.0           # live; 0 = as fast as possible
       command_timeout: 0.5            # live; s of simulation time, 0 = hold forever
+      current_ramp_time: 0.5          # live; s over which a current change ramps, 0 = jump
       frame_prefix: ''                # prefix of base_frame and ee_frame, e.g. 'uvms1/'
       world_frame: world              # ENU, not prefixed
       base_frame: base_link           # FLU

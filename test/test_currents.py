@@ -2,9 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Sea currents (docs/MODEL.md §3.2-§3.3): the current parameter, models, fluid acceleration."""
 
+from pathlib import Path
+
 import numpy as np
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.rotations import quat_to_rot
 from uvms_sim_ros.scenario.loader import loads_scenario
 from uvms_sim_ros.scenario.runner import run_scenario
 
@@ -48,3 +51,96 @@ check: []
     b = run['b']
     assert abs(b['x'][-1]) < 0.01 * x[-1] and b['y'][-1] > 1e-3, \
         'a variant that drives a current channel states the whole current'
+
+
+# ---------------------------------------------------------------- fluid acceleration (§3.4)
+
+def _ramp_rows(model, a, n, t_ramp):
+    """Per-step rows of a current ramping along +x at ``a`` m/s^2 for ``t_ramp`` s, then held."""
+    dt = model.dt_default
+    t = dt * np.arange(n)
+    us = np.zeros((n, L.NU_INPUT))
+    us[:, L.IU_CURRENT] = a * np.minimum(t, t_ramp)
+    us[:, L.IU_CURRENT_RATE] = np.where(t < t_ramp - 0.5 * dt, a, 0.0)
+    return us
+
+
+def test_neutral_body_released_at_rest_moves_with_an_accelerating_current():
+    """With CB at CG everywhere the water carries the UVMS: no relative velocity, no drag."""
+    model = UVMSModel(load_params(overrides={'viv_hull': False, 'r_b': [0.0, 0.0, 0.0],
+                                             'l_c': [0.1, 0.1]}))
+    n = 6000  # 2 s ramp to 0.05 m/s, then 1 s held
+    x = model.step_seq(model.initial_state(), _ramp_rows(model, 0.025, n, 2.0), 0.0)
+    R = quat_to_rot(x[L.Q])
+    rel = x[L.NU][0:3] - R.T @ np.array([0.05, 0.0, 0.0])
+    assert np.max(np.abs(rel)) < 1e-12 and np.max(np.abs(x[L.NU][3:6])) < 1e-12
+    assert np.max(np.abs(x[L.ALPHA_DOT])) < 1e-12
+    # x = integral of the current: 0.05 m over the ramp, then 0.05 m/s for 1 s
+    assert abs(x[0] - 0.1) < 1e-9
+    # without the fluid-acceleration force (the ramp as a staircase of held currents, the
+    # old treatment) the vehicle lags far behind the water
+    stairs = _ramp_rows(model, 0.025, n, 2.0)
+    stairs[:, L.U_CURRENT_RATE] = 0.0
+    lag = model.step_seq(model.initial_state(), stairs, 0.0)
+    assert lag[L.X_NU] < 0.5 * 0.05
+
+
+def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic():
+    """Regression: six modes in a constant current, bit for bit as before the rate columns."""
+    out = []
+    for over in ({}, {'coupling': 'none'}, {'coupling': 'fixed_base'}, {'joint': 'rigid'},
+                 {'rotor': 'full'}, {'coupling': 'km', 'k_m': 0.01}):
+        model = UVMSModel(load_params(overrides={**over, 'current': [0.03, 0.02, 0.01]}))
+        u = np.zeros(L.NU_ACTUATOR)
+        u[0], u[4], u[6] = 1.0, 0.3, 0.05
+        x = model.step_n(model.initial_state(), u, 0.0, None, 4000)
+        us = np.tile(u, (2000, 1))
+        us[:, 7] = np.sin(np.arange(2000) * 0.01) * 0.02
+        x = model.step_seq(x, us, 2.0)
+        out += [x, model.output_row(3.0, x, u), model.rhs(3.0, x, u)]
+    # computed before the rate columns existed, with freshly compiled kernels and with kernels
+    # loaded from numba's disk cache (which differ from each other at 1e-14: a numba trait)
+    refs = np.load(Path(__file__).parent / 'resources' / 'constant_current_states.npy')
+    got = np.concatenate(out)
+    assert any(np.array_equal(got, ref) for ref in refs), np.abs(refs - got).max()
+
+
+def test_water_frame_energy_budget_closes_in_an_accelerating_current():
+    """E_W(t) - E_W(0) = work of the fluid-acceleration couple, without dissipation (§3.4)."""
+    over = {'hull_damping': [0.0] * 6, 'quadratic_drag': False, 'viv_hull': False,
+            'viv_links': False, 'friction': False, 'c_j': 0.0, 'c_alpha': [0.0, 0.0],
+            'c_beta': [0.0, 0.0], 'hull_added_mass_coriolis': True, 'joint': 'torsional',
+            'l_c': [0.1, 0.1]}  # links: CB at CG; the hull keeps its CB 15 mm above the CG
+    model = UVMSModel(load_params(overrides=over))
+    dm_h = model.params.m_v * np.array(model.params.r_b)  # dh of the trimmed hull (kg m)
+    dt = model.dt_default
+    n, a = 4000, np.array([0.2, -0.1, 0.0])
+    us = np.zeros((n, L.NU_INPUT))
+    us[:, L.U_CURRENT] = a * (dt * np.arange(n))[:, None]
+    us[:, L.U_CURRENT_RATE] = a
+
+    def e_water(x, k):
+        xr = x.copy()
+        xr[L.NU][0:3] = x[L.NU][0:3] - quat_to_rot(x[L.Q]).T @ (a * k * dt)
+        return model.energy(xr), xr
+
+    def power(x, k):
+        _, xr = e_water(x, k)
+        ab = quat_to_rot(x[L.Q]).T @ a
+        return float(xr[L.NU][3:6] @ np.cross(dm_h, ab))
+
+    x = model.initial_state()
+    x[L.ALPHA_DOT] = [0.3, -0.2]
+    e0 = e_water(x, 0)[0]
+    work, budget, moved = 0.0, [], 0.0
+    for k in range(0, n, 40):
+        x1 = model.step_seq(x, us[k:k + 40], k * dt)
+        p0, p1 = power(x, k), power(x1, k + 40)
+        # Simpson on the 40-step panel, with the midpoint from a separate 20-step solve
+        xm = model.step_seq(x, us[k:k + 20], k * dt)
+        work += 40 * dt / 6.0 * (p0 + 4.0 * power(xm, k + 20) + p1)
+        moved = max(moved, abs(work))
+        x = x1
+        budget.append(e_water(x, k + 40)[0] - e0 - work)
+    assert moved > 1e-4, 'the fluid-acceleration couple did work'
+    assert np.max(np.abs(budget)) < 1e-8 * max(1.0, moved) + 1e-9, np.max(np.abs(budget))

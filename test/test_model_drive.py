@@ -9,6 +9,7 @@ import pytest
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import jit, load_params, UVMSModel
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
+from uvms_sim_ros.model.layout import NU_INPUT
 
 
 def test_steps_per_period_accepts_whole_multiples_only():
@@ -44,7 +45,7 @@ def test_advance_equals_stepping_segment_by_segment():
     """One compiled call under a piecewise input gives the segment-by-segment states exactly."""
     model = UVMSModel(load_params())
     x0 = model.initial_state()
-    u1, u2 = np.zeros(11), np.zeros(11)
+    u1, u2 = np.zeros(NU_INPUT), np.zeros(NU_INPUT)
     u1[0], u2[6] = 10.0, 0.05
     held = HeldInput([0, 7], np.stack([u1, u2]))
     dt = model.dt_default

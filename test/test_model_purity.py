@@ -28,7 +28,7 @@ def test_importing_and_stepping_the_model_loads_no_ros_module():
     code = ('import sys, numpy as np\n'
             'from uvms_sim_ros.model import UVMSModel, load_params\n'
             'm = UVMSModel(load_params())\n'
-            'm.step(m.initial_state(), np.zeros(11), 0.0)\n'
+            'm.step(m.initial_state(), np.zeros(8), 0.0)\n'
             f'bad = [k for k in sys.modules if k.split(".")[0] in {FORBIDDEN!r}]\n'
             'assert not bad, bad\n')
     subprocess.run([sys.executable, '-c', code], check=True, timeout=120)

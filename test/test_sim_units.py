@@ -9,7 +9,7 @@ import pytest
 from uvms_sim_ros.bag import open_bag
 from uvms_sim_ros.bag.reader import read_raw
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model import INPUT_NAMES, load_params, UVMSModel
 from uvms_sim_ros.paths import config_file
 from uvms_sim_ros.sim.commands import (
     check_current,
@@ -215,7 +215,7 @@ def test_rejections_are_warned_about_throttled():
 def test_intake_applies_the_pending_input_once_and_times_commands_out():
     """apply() is the one place u changes; wrench and motor commands time out, currents not."""
     intake = _intake()
-    u = np.zeros(11)
+    u = np.zeros(len(INPUT_NAMES))
     dt = 0.0005
     assert intake.apply(u, 0, dt, 0.5) == 'initial'  # the first record is always due
     assert intake.apply(u, 20, dt, 0.5) is None      # nothing pending
@@ -270,7 +270,7 @@ def test_loop_ticks_step_the_model_with_the_applied_input():
         loop.tick()
         loop.tick()
     assert loop.step == 2 * loop.n_steps == 40
-    u = np.zeros(11)
+    u = np.zeros(len(INPUT_NAMES))
     u[0] = 20.0
     expected = model.step_n(model.step_n(loop.x0, u, 0.0, None, 20), u, 0.01, None, 20)
     np.testing.assert_array_equal(loop.x, expected)

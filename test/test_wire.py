@@ -7,7 +7,7 @@ import struct
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-from uvms_sim_ros.model import load_params, OUTPUT_COLUMNS, UVMSModel
+from uvms_sim_ros.model import INPUT_NAMES, load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.ros.messages import output_messages
 from uvms_sim_ros.wire.cdr import CdrTemplate
 from uvms_sim_ros.wire.outputs import OUTPUT_FIELDS, output_fields, OutputEncoder
@@ -17,7 +17,7 @@ def test_output_messages_follow_model_outputs():
     params = load_params(overrides={'N': 10.0, 'alpha0': [1.0, 0.2]})
     model = UVMSModel(params)
     x = model.initial_state()
-    u = np.zeros(11)
+    u = np.zeros(len(INPUT_NAMES))
     u[6:8] = (0.05, -0.02)
     out = model.outputs(0.0, x, u)
     clock, js, odom, ee = output_messages(out.as_row().tolist(), u[6:8], params.N, 'world',

@@ -37,8 +37,8 @@ from uvms_sim_ros.bag.sensors import sensor_params_of, SensorComparison, SensorR
 from uvms_sim_ros.bag.writer import BagRecorder
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
-from uvms_sim_ros.model.drive import advance, HeldInput
-from uvms_sim_ros.model.layout import INPUT_NAMES, U_MOTOR
+from uvms_sim_ros.model.drive import advance, HeldInput, widen_inputs
+from uvms_sim_ros.model.layout import INPUT_NAMES, NU_INPUT_LEGACY, U_MOTOR
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.outputs import OUTPUT_FIELDS, output_fields, OutputEncoder
 import yaml
@@ -154,8 +154,9 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
     if np.any(np.abs(ai['dt'] - dt) > 1e-15 * dt):
         raise BagError(f'{bag.path}: applied_input dt differs from run_info dt = {dt:g} s',
                        path=bag.path)
+    u_rows = _input_rows(ai['u'], bag.path)
     records: dict[int, list[tuple[np.ndarray, str]]] = {}
-    for step, u, source in zip(ai['step'].tolist(), ai['u'], ai['source']):
+    for step, u, source in zip(ai['step'].tolist(), u_rows, ai['source']):
         records.setdefault(int(step), []).append((np.asarray(u, dtype=float), source))
     present = [name for name in OUTPUT_TOPICS if bag.has(name)]
     if not present:
@@ -163,8 +164,7 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
     rec_steps = {name: _steps_of(bag.get(name).stamp, t0, dt, bag.path, name)
                  for name in present}
     out_steps = set().union(*(set(s.tolist()) for s in rec_steps.values()))
-    held = HeldInput(ai['step'].tolist(), np.asarray(ai['u'], dtype=float).reshape(
-        -1, len(INPUT_NAMES)))
+    held = HeldInput(ai['step'].tolist(), u_rows)
 
     def fields_at(step: int, x: np.ndarray, u: np.ndarray) -> dict[str, dict[str, Any]]:
         row = model.output_row(t0 + step * dt, x, u).tolist()
@@ -233,6 +233,17 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
                        defaulted=missing, sensors=comparisons, sensor_resim=sensors)
 
 
+def _input_rows(u: Any, path: Any) -> np.ndarray:
+    """Return the recorded inputs as (n, NU_INPUT) rows; older bags' 11 inputs get rate 0."""
+    widths = {np.asarray(r).size for r in u}
+    if len(widths) > 1 or not widths <= {len(INPUT_NAMES), NU_INPUT_LEGACY}:
+        raise BagError(f'{path}: applied_input rows have {sorted(widths)} values; expected '
+                       f'{len(INPUT_NAMES)} ({" ".join(INPUT_NAMES)}) or {NU_INPUT_LEGACY} '
+                       '(bags written before the current rate columns)', path=path)
+    return widen_inputs(np.array([np.asarray(r, dtype=float) for r in u]).reshape(
+        len(u), -1))
+
+
 def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[str],
                     storage: str = 'mcap') -> Path:
     """Write a bag with the re-simulated outputs at the recorded stamps.
@@ -253,8 +264,9 @@ def write_resim_bag(bag: BagData, result: ResimResult, out: str | os.PathLike[st
             for t_ns in bag.clock.t_ns.tolist():
                 rec.write_clock(t_ns)
         ai = bag.applied_input
+        u_rows = _input_rows(ai['u'], bag.path)
         for i, t_ns in enumerate(ai.t_ns.tolist()):
-            rec.write_applied_input(t_ns, int(ai['step'][i]), float(ai['dt'][i]), ai['u'][i],
+            rec.write_applied_input(t_ns, int(ai['step'][i]), float(ai['dt'][i]), u_rows[i],
                                     ai['source'][i])
         for cmd in commands:
             rec.write(cmd.topic, cmd.data, cmd.t_ns, msgtype=cmd.msgtype)

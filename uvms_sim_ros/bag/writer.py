@@ -31,6 +31,7 @@ from typing import Any
 
 from uvms_sim_ros.bag.typestore import typestore
 from uvms_sim_ros.errors import BagError
+from uvms_sim_ros.model.layout import NU_INPUT_LEGACY
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.cdr import clock_cdr
 from uvms_sim_ros.wire.runinfo import CUSTOM_DATA_KEY, RunInfo
@@ -208,7 +209,8 @@ class BagRecorder:
             t_ns: simulation time of step ``step`` (``t0 + step * dt``), int ns.
             step: physics step index k >= 0 from which ``u`` is applied.
             dt: physics step (s).
-            u: the 11 model inputs in ``INPUT_NAMES`` order.
+            u: the model inputs in ``INPUT_NAMES`` order (``NU_INPUT`` values, or the first
+                11 of them: a current without rate, as in older bags).
             source: what caused it (topic name, ``'timeout'``, ``'reset'``, ``'initial'``).
 
         """
@@ -219,9 +221,10 @@ class BagRecorder:
         time_cls = store.types['builtin_interfaces/msg/Time']
         sec, nsec = _split_ns(t_ns)
         values = np.array(u, dtype=np.float64).reshape(-1)
-        if values.size != len(tp.INPUT_NAMES):
+        if values.size not in (len(tp.INPUT_NAMES), NU_INPUT_LEGACY):
             raise ValueError(f'applied input u has {values.size} values, expected '
-                             f'{len(tp.INPUT_NAMES)} ({" ".join(tp.INPUT_NAMES)})')
+                             f'{len(tp.INPUT_NAMES)} ({" ".join(tp.INPUT_NAMES)}) or '
+                             f'{NU_INPUT_LEGACY} (no current rate)')
         if int(step) < 0:
             raise ValueError(f'applied input step = {step!r}: expected an integer >= 0')
         msg = cls(stamp=time_cls(sec=sec, nanosec=nsec), step=int(step), dt=float(dt),

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 from uvms_sim_ros.bag import BagRecorder
+from uvms_sim_ros.model import INPUT_NAMES
 
 
 def _messages() -> dict[str, object]:
@@ -48,7 +49,7 @@ def run(storage: str, threaded: bool, steps: int, out: Path, prebuilt: bool) -> 
     raw = {k: serialize_message(v) for k, v in msgs.items()}
     path = out / f'bench_{storage}_{"thread" if threaded else "sync"}'
     shutil.rmtree(path, ignore_errors=True)
-    u = np.zeros(11)
+    u = np.zeros(len(INPUT_NAMES))
     rec = BagRecorder(path, storage, namespace='/uvms', threaded=threaded)
     count = 0
     t_start = time.perf_counter()

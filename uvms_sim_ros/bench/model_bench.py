@@ -62,8 +62,8 @@ __all__ = ['CURRENT', 'INPUTS', 'JOINTS', 'main', 'run_speed', 'run_startup']
 JOINTS = ('rigid', 'torsional', 'hysteretic')
 #: sea current, m/s world ENU (also the model parameter ``current``)
 CURRENT = (0.05, 0.03, 0.0)
-#: held inputs: body wrench (N, N m), motor torques (N m), current (m/s)
-INPUTS = np.array([5.0, 2.0, -1.0, 0.1, -0.2, 0.3, 0.005, -0.003, *CURRENT])
+#: held inputs: body wrench (N, N m), motor torques (N m), current (m/s) and its rate (0)
+INPUTS = np.array([5.0, 2.0, -1.0, 0.1, -0.2, 0.3, 0.005, -0.003, *CURRENT, 0.0, 0.0, 0.0])
 REQUIRED_US = 10.0      # requirement: at most 10 us per RK4 step
 TARGET_RATIO = 0.25     # target: at most a quarter of MuJoCo's RK4 mj_step
 COLD_LIMIT_S = 15.0     # limit: cold first call at most 15 s

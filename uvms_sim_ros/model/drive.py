@@ -11,7 +11,11 @@ Every caller that steps the model on a grid t_k = t0 + k dt uses these two facts
   each holding from step k until the next (zero-order hold), and :func:`advance`, which steps
   the model from one step index to another under it in one compiled call. The offline
   scenario runner, the bag re-simulation and the reference RK4 integration drive the model
-  through it; the node holds one input per control period and calls ``step_n`` directly.
+  through it; the node holds one input per control period and calls ``step_n`` directly;
+* :func:`ramped`: an input row whose current ramps (``current_rate_*`` != 0, docs/MODEL.md
+  §3.4) carries the current at the step it holds from; a stretch that starts k steps later is
+  stepped with the current advanced to its start, c + rate k dt (one formula for the node,
+  the bag re-simulation and the offline runs).
 """
 
 from __future__ import annotations
@@ -21,10 +25,10 @@ import math
 
 import numpy as np
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model.layout import NU_INPUT
+from uvms_sim_ros.model.layout import NU_INPUT, NU_INPUT_LEGACY, U_CURRENT, U_CURRENT_RATE
 from uvms_sim_ros.model.model import UVMSModel
 
-__all__ = ['PERIOD_RTOL', 'HeldInput', 'advance', 'steps_per_period']
+__all__ = ['PERIOD_RTOL', 'HeldInput', 'advance', 'ramped', 'steps_per_period', 'widen_inputs']
 
 #: relative tolerance of "a whole number of physics steps" (rounding of 1/rate and dt)
 PERIOD_RTOL = 1e-6
@@ -50,6 +54,36 @@ def steps_per_period(dt: float, period: float, what: str = 'the period') -> int:
                       f'periods that work: {options}')
 
 
+def widen_inputs(rows: np.ndarray) -> np.ndarray:
+    """Return input rows of NU_INPUT columns (rows of 11 get a zero current rate).
+
+    Bags written before the current-rate columns hold 11 inputs per row; a zero rate is
+    exactly what they meant, a current held over each step.
+    """
+    rows = np.asarray(rows, dtype=float)
+    if rows.ndim == 2 and rows.shape[1] == NU_INPUT_LEGACY:
+        out = np.zeros((rows.shape[0], NU_INPUT))
+        out[:, :NU_INPUT_LEGACY] = rows
+        return out
+    return rows
+
+
+def ramped(u: np.ndarray, steps: int | np.ndarray, dt: float) -> np.ndarray:
+    """Return ``u`` with its current advanced by ``steps`` physics steps along its rate.
+
+    c + rate (steps dt): the row as it holds from ``steps`` steps after its own start. ``u``
+    may be one row or rows with one step count each; a row without a rate is returned as is.
+    """
+    u = np.asarray(u, dtype=float)
+    rate = u[..., U_CURRENT_RATE]
+    if not np.any(rate):
+        return u
+    out = np.array(u, dtype=float)
+    elapsed = np.asarray(steps, dtype=float) * dt
+    out[..., U_CURRENT] = u[..., U_CURRENT] + rate * np.expand_dims(elapsed, -1)
+    return out
+
+
 class HeldInput:
     """A zero-order-hold input: ``rows[i]`` holds from step ``steps[i]`` until the next change.
 
@@ -62,7 +96,8 @@ class HeldInput:
                  rows: Sequence[Sequence[float]] | np.ndarray) -> None:
         """Validate the records (ValueError names the bad one)."""
         self.steps = np.asarray(steps, dtype=np.int64).reshape(-1)
-        self.rows = np.asarray(rows, dtype=float).reshape(len(self.steps), NU_INPUT)
+        rows = np.asarray(rows, dtype=float).reshape(len(self.steps), -1)
+        self.rows = widen_inputs(rows).reshape(len(self.steps), NU_INPUT)
         if self.steps.size and (np.any(np.diff(self.steps) < 0) or self.steps[0] < 0):
             raise ValueError('HeldInput: record steps must be >= 0 and non-decreasing')
         if not np.all(np.isfinite(self.rows)):
@@ -78,18 +113,27 @@ class HeldInput:
         idx = np.flatnonzero(change)
         return cls(k0 + idx, block[idx])
 
-    def at(self, k: int) -> np.ndarray:
-        """Return the input held during step ``k``."""
+    def at(self, k: int, dt: float | None = None) -> np.ndarray:
+        """Return the input held during step ``k``; with ``dt``, its current ramped to step k."""
         i = int(np.searchsorted(self.steps, k, side='right')) - 1
-        return self.rows[i] if i >= 0 else np.zeros(NU_INPUT)
+        if i < 0:
+            return np.zeros(NU_INPUT)
+        if dt is None:
+            return self.rows[i]
+        return ramped(self.rows[i], k - int(self.steps[i]), dt)
 
-    def block(self, k0: int, k1: int) -> np.ndarray:
-        """Return the (k1 - k0, 11) inputs of steps k0 .. k1 - 1, one row per step."""
+    def block(self, k0: int, k1: int, dt: float | None = None) -> np.ndarray:
+        """Return the (k1 - k0, NU_INPUT) inputs of steps k0 .. k1 - 1, one row per step.
+
+        With ``dt`` the current of each row is ramped to its own step (:func:`ramped`).
+        """
         ks = np.arange(k0, k1)
         i = np.searchsorted(self.steps, ks, side='right') - 1
         out = np.zeros((len(ks), NU_INPUT))
         ok = i >= 0
         out[ok] = self.rows[i[ok]]
+        if dt is not None and ok.any():
+            out[ok] = ramped(out[ok], ks[ok] - self.steps[i[ok]], dt)
         return out
 
 
@@ -98,8 +142,8 @@ def advance(model: UVMSModel, x: np.ndarray, held: HeldInput, k0: int, k1: int, 
     """Step ``model`` from step ``k0`` to ``k1`` (t = t0 + k dt) under the held input.
 
     One compiled call (``UVMSModel.step_seq``) whatever the number of changes; with a single
-    held value ``step_n`` (the same arithmetic). Returns the new state; raises the model's
-    DivergenceError.
+    held value ``step_n`` (the same arithmetic). A ramping current is advanced to the start of
+    the stretch (:func:`ramped`). Returns the new state; raises the model's DivergenceError.
     """
     if k1 <= k0:
         return np.asarray(x, dtype=float)
@@ -107,5 +151,5 @@ def advance(model: UVMSModel, x: np.ndarray, held: HeldInput, k0: int, k1: int, 
     i1 = int(np.searchsorted(held.steps, k1 - 1, side='right'))
     t = t0 + k0 * dt
     if i0 == i1:  # no change inside (k0, k1): one value held throughout
-        return model.step_n(x, held.at(k0), t, dt, k1 - k0)
-    return model.step_seq(x, held.block(k0, k1), t, dt)
+        return model.step_n(x, held.at(k0, dt), t, dt, k1 - k0)
+    return model.step_seq(x, held.block(k0, k1, dt), t, dt)

@@ -33,6 +33,7 @@ from uvms_sim_ros.model.kernel_layout import (
     P_C_L,
     P_F_C,
     P_F_S,
+    P_FLUID_ACCEL,
     P_K_L,
     P_LAMBDA_F,
     P_MU_S,
@@ -67,6 +68,18 @@ def hydrostatic(rows: np.ndarray, k0: int, k1: int, ux: float, uy: float, uz: fl
         f1 += fy
         f2 += fz
     return (n0, n1, n2, f0, f1, f2)
+
+
+@jit
+def fluid_accel(pf: np.ndarray, k: int, ax: float, ay: float, az: float) -> Vec6:
+    """Fluid-acceleration wrench (dh x a; dm a) of body row k of ``fluid_accel`` in pf.
+
+    a: the water's acceleration in body coordinates (m/s^2); dm (kg) and dh (kg m) are the
+    displaced minus the rigid mass and first moment (docs/MODEL.md §3.4, eq 3.6).
+    """
+    o = P_FLUID_ACCEL + k
+    dm, hx, hy, hz = pf[o], pf[o + 1], pf[o + 2], pf[o + 3]
+    return (hy * az - hz * ay, hz * ax - hx * az, hx * ay - hy * ax, dm * ax, dm * ay, dm * az)
 
 
 @jit

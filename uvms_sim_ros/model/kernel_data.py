@@ -35,7 +35,7 @@ from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import euler_to_quat, rot_y
 
 __all__ = ['Body', 'Geometry', 'KernelArgs', 'build_kernel_params', 'combine_inertials',
-           'geometry', 'initial_state', 'rigid_bodies',
+           'fluid_accel_moments', 'geometry', 'initial_state', 'rigid_bodies',
            'reduction_matrix', 'shift_inertia', 'spatial_inertia']
 
 
@@ -166,6 +166,34 @@ def _body_inertias(p: UVMSParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return inert, ma_hull, o1
 
 
+def fluid_accel_moments(p: UVMSParams) -> np.ndarray:
+    """Return (3, 4): displaced minus rigid mass (kg) and first moment (kg m) of hull, links.
+
+    Rows: hull (hull coordinates, about O_v), link 1 and link 2 (link coordinates, about their
+    joints). The displaced water is the hull's m_d = B/g at r_b (``vehicle_buoyancy``) and each
+    link's at its centroid (``link_buoyancy``); the neutrally buoyant actuators displace their
+    own mass where they sit and cancel. The fluid-acceleration wrench of a body in water that
+    accelerates at a (body coordinates) is (dh x a; dm a) (docs/MODEL.md §3.4). In the
+    decoupled modes the hull row also carries the arm frozen at alpha(0) (docs/MODEL.md §6).
+    """
+    geo = geometry(p)
+    md_hull = p.m_v if p.vehicle_buoyancy == 'trim' else p.rho * geo.hull_volume
+    out = np.zeros((3, 4))
+    out[0, 0] = md_hull - p.m_v
+    out[0, 1:] = md_hull * np.array(p.r_b) - p.m_v * np.array(p.r_g)
+    for n in range(2):
+        md = p.m_link[n] if p.link_buoyancy == 'neutral' else p.rho * geo.link_volume[n]
+        out[1 + n, 0] = md - p.m_link[n]
+        out[1 + n, 1] = md * p.l_link[n] / 2 - p.m_link[n] * p.l_c[n]
+    if p.coupling in ('none', 'km'):
+        o1 = np.array([p.s_u, p.s_v, p.s_w])
+        for n, gamma in enumerate((p.alpha0[0], p.alpha0[0] + p.alpha0[1])):
+            origin = o1 if n == 0 else o1 + p.l_link[0] * rot_y(p.alpha0[0])[:, 0]
+            out[0, 0] += out[1 + n, 0]
+            out[0, 1:] += out[1 + n, 0] * origin + rot_y(gamma) @ out[1 + n, 1:]
+    return out
+
+
 def reduction_matrix(p: UVMSParams) -> np.ndarray:
     """Velocity reduction E (10, n_red), zeta = E zeta_red (docs/MODEL.md §4.1; §6 fixed_base)."""
     cols = []
@@ -227,7 +255,8 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     iw = np.array([ints[n] for n in INT_NAMES], dtype=np.int64)
     values = dict(p.to_dict())
     values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
-                  J_spong=p.J_a if p.rotor == 'spong' else (0.0, 0.0))
+                  J_spong=p.J_a if p.rotor == 'spong' else (0.0, 0.0),
+                  fluid_accel=tuple(fluid_accel_moments(p).ravel().tolist()))
     pf = np.zeros(N_PF)
     for name, n in PF_LAYOUT:
         pf[PF_OFFSET[name]:PF_OFFSET[name] + n] = values[name]

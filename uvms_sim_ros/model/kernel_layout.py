@@ -37,8 +37,10 @@ N_IW = len(INT_NAMES)
 
 # ---- float parameters: offsets into ``pf`` ----------------------------------------------
 #: derived numbers after the parameters: (name, length); alpha1(0) and theta(0) of the km
-#: spring, the Spong rotor inertias (J_a, or zeros with 'full' rotors)
-DERIVED = (('alpha1_0', 1), ('theta_0', 1), ('J_spong', 2))
+#: spring, the Spong rotor inertias (J_a, or zeros with 'full' rotors); per body (hull, link
+#: 1, link 2) the displaced minus the rigid mass and first moment, (dm, dh_x, dh_y, dh_z) in
+#: kg and kg m, body coordinates, of the fluid-acceleration force (docs/MODEL.md §3.4)
+DERIVED = (('alpha1_0', 1), ('theta_0', 1), ('J_spong', 2), ('fluid_accel', 12))
 #: (name, length) of every entry of ``pf``, in order
 PF_LAYOUT = tuple((s.name, 1 if s.kind == 'float' else s.length) for s in PARAM_SCHEMA
                   if s.kind in ('float', 'float_array')) + DERIVED
@@ -88,3 +90,4 @@ P_D_LINK = PF_OFFSET['d_link']
 P_C_ALPHA = PF_OFFSET['c_alpha']
 P_C_BETA = PF_OFFSET['c_beta']
 P_J_SPONG = PF_OFFSET['J_spong']
+P_FLUID_ACCEL = PF_OFFSET['fluid_accel']

@@ -18,7 +18,9 @@ algorithm gives M(alpha) (= docs/MODEL.md §3.1's sum over composite Jacobians);
 Newton-Euler pass gives b - Q_ext.  The bias of each body is I a + v x* (I v): Kirchhoff's
 equations for any constant symmetric inertia, so the hull block reproduces Fossen's
 C_RB + C_A with the Munk moment, and the whole equals docs/MODEL.md §3.2's Boltzmann-Hamel form.
-Everything is evaluated in velocities relative to the constant current (docs/MODEL.md §3.2).
+Everything is evaluated in velocities relative to the current, in the frame that moves with
+the water (docs/MODEL.md §3.2); a current that changes adds the fluid-acceleration force and
+the frame's acceleration (docs/MODEL.md §3.4).
 
 Speed: 6-vectors are tuples (values, kept in registers), only the 10x10 system and the
 composite inertias live in arrays.  The kernels allocate nothing: the caller passes one flat
@@ -40,7 +42,13 @@ import sys
 from numba.core.registry import CPUDispatcher
 import numpy as np
 from uvms_sim_ros.model import forces, linalg, rotations, solve8_generated, spatial
-from uvms_sim_ros.model.forces import cylinder, friction_torque, hydrostatic, joint_torque
+from uvms_sim_ros.model.forces import (
+    cylinder,
+    fluid_accel,
+    friction_torque,
+    hydrostatic,
+    joint_torque,
+)
 from uvms_sim_ros.model.jit import drop_stale_cache, INDEX, jit
 from uvms_sim_ros.model.kernel_layout import (
     FIXED_BASE,
@@ -81,6 +89,7 @@ from uvms_sim_ros.model.kernel_layout import (
 )
 from uvms_sim_ros.model.layout import (
     IU_CURRENT,
+    IU_CURRENT_RATE,
     IU_FORCE,
     IU_MOTOR,
     IU_TORQUE,
@@ -118,6 +127,7 @@ from uvms_sim_ros.model.spatial import (
     bias,
     col1,
     joint_child,
+    mv,
     set_column,
     sub,
     vel_bias,
@@ -161,10 +171,13 @@ def _carve(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 
 @jit
 def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs: np.ndarray,
-             hsl: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int,
+             hsl: np.ndarray, t: float, x: np.ndarray, us: np.ndarray, iu: int, tr: float,
              M: np.ndarray, Mr: np.ndarray, Ic: np.ndarray, dinv: np.ndarray, rr: np.ndarray,
              aux: np.ndarray, xd: np.ndarray, xo: int) -> int:
     """Continuous-time right-hand side f(t, x, u) into ``xd[xo:xo+NX]``, u = ``us[iu]``.
+
+    The row holds from time ``tr``: its current at t is c + rate (t - tr) (docs/MODEL.md §3.4);
+    a zero rate takes the constant-current arithmetic of docs/MODEL.md §3.2 unchanged.
 
     Returns 0, or -1 if M is not SPD.  The arrays from ``M`` to ``aux`` are scratch
     (:func:`_carve`).  After the call ``M`` holds M(alpha) (10x10, zeta order) and
@@ -182,9 +195,29 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     else:
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(
             x[X_QUAT], x[X_QUAT + 1], x[X_QUAT + 2], x[X_QUAT + 3])
-    vcx = R00 * us[iu, IU_CURRENT] + R10 * us[iu, IU_CURRENT + 1] + R20 * us[iu, IU_CURRENT + 2]
-    vcy = R01 * us[iu, IU_CURRENT] + R11 * us[iu, IU_CURRENT + 1] + R21 * us[iu, IU_CURRENT + 2]
-    vcz = R02 * us[iu, IU_CURRENT] + R12 * us[iu, IU_CURRENT + 1] + R22 * us[iu, IU_CURRENT + 2]
+    ax, ay, az = (us[iu, IU_CURRENT_RATE], us[iu, IU_CURRENT_RATE + 1],
+                  us[iu, IU_CURRENT_RATE + 2])
+    accel = ax != 0.0 or ay != 0.0 or az != 0.0
+    abx = aby = abz = 0.0
+    if accel:
+        # the current is piecewise linear in time: c(t) = c + a (t - tr), dc/dt = a (world)
+        cx = us[iu, IU_CURRENT] + ax * (t - tr)
+        cy = us[iu, IU_CURRENT + 1] + ay * (t - tr)
+        cz = us[iu, IU_CURRENT + 2] + az * (t - tr)
+        vcx = R00 * cx + R10 * cy + R20 * cz
+        vcy = R01 * cx + R11 * cy + R21 * cz
+        vcz = R02 * cx + R12 * cy + R22 * cz
+        abx = R00 * ax + R10 * ay + R20 * az  # dV_c/dt in hull coordinates
+        aby = R01 * ax + R11 * ay + R21 * az
+        abz = R02 * ax + R12 * ay + R22 * az
+    else:
+        # a constant current: the arithmetic of docs/MODEL.md §3.2, unchanged
+        vcx = (R00 * us[iu, IU_CURRENT] + R10 * us[iu, IU_CURRENT + 1]
+               + R20 * us[iu, IU_CURRENT + 2])
+        vcy = (R01 * us[iu, IU_CURRENT] + R11 * us[iu, IU_CURRENT + 1]
+               + R21 * us[iu, IU_CURRENT + 2])
+        vcz = (R02 * us[iu, IU_CURRENT] + R12 * us[iu, IU_CURRENT + 1]
+               + R22 * us[iu, IU_CURRENT + 2])
     ux0, uy0, uz0 = R20, R21, R22  # world up (k) in hull coordinates
     # ---- forward pass: body twists relative to the water and bias accelerations ----
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -234,6 +267,20 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     # links: hydrostatics and hydrodynamics in link coordinates
     F1 = sub(F1, hydrostatic(hsl, _INDEX[0], _INDEX[2], ux1, uy1, uz1))
     F2 = sub(F2, hydrostatic(hsl, _INDEX[2], _INDEX[4], ux2, uy2, uz2))
+    if accel:
+        # water accelerating at a: Froude-Krylov minus the water frame's inertial force,
+        # (I_D - I_RB)(0; a) = (dh x a; dm a) per body (docs/MODEL.md §3.4, eq 3.6)
+        F0 = sub(F0, fluid_accel(pf, _INDEX[0], abx, aby, abz))
+        if not decoupled:
+            a1x, a1y, a1z = c1 * abx - s1 * abz, aby, s1 * abx + c1 * abz
+            a2x, a2y, a2z = c2 * a1x - s2 * a1z, a1y, s2 * a1x + c2 * a1z
+            F1 = sub(F1, fluid_accel(pf, _INDEX[4], a1x, a1y, a1z))
+            F2 = sub(F2, fluid_accel(pf, _INDEX[8], a2x, a2y, a2z))
+            if fixed:
+                # a base fixed in the world accelerates at -a in the water frame: its
+                # (rigid + added) inertial load moves to the right-hand side (eq 3.7)
+                F1 = sub(F1, mv(inert, _IA, _LINK1, (0.0, 0.0, 0.0, a1x, a1y, a1z)))
+                F2 = sub(F2, mv(inert, _IA, _LINK2, (0.0, 0.0, 0.0, a2x, a2y, a2z)))
     if hydro:
         w1, rate1 = cylinder(pf, iw, V1, 0.0, pf[P_L_LINK], pf[P_D_LINK], iw[I_VIV_LINKS],
                              x[X_PHASE + 1], t)
@@ -439,12 +486,16 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
     xd[xo + X_ALPHA + 1] = x[X_ALPHA_DOT + 1]
     xd[xo + X_BETA] = x[X_BETA_DOT]
     xd[xo + X_BETA + 1] = x[X_BETA_DOT + 1]
-    # zeta_dot = zeta_r_dot - [omega x R^T V_c; 0]  (constant current, docs/MODEL.md §3.2)
+    # zeta_dot = zeta_r_dot - [omega x R^T V_c - R^T dV_c/dt; 0]  (docs/MODEL.md §3.2, §3.4)
     aux[4] = aux[5] = aux[6] = 0.0
     if not fixed:
         aux[4] = wy * vcz - wz * vcy
         aux[5] = wz * vcx - wx * vcz
         aux[6] = wx * vcy - wy * vcx
+        if accel:
+            aux[4] -= abx
+            aux[5] -= aby
+            aux[6] -= abz
         xd[xo + X_NU] -= aux[4]
         xd[xo + X_NU + 1] -= aux[5]
         xd[xo + X_NU + 2] -= aux[6]
@@ -473,8 +524,10 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
 
     work: scratch of at least N_WORK_RHS + 5 len(x) floats (N_WORK is enough).
 
-    us: (m, 11) inputs; step k holds row min(k, m - 1), so one row holds u for all n steps
-    and n rows give one input per step.
+    us: (m, NU_INPUT) inputs; step k holds row min(k, m - 1), so one row holds u for all n
+    steps and n rows give one input per step. Row j holds from t0 + j dt (the last row from
+    t0 + (m - 1) dt on); its current at time t is c + rate (t - t0 - j dt), so every stage
+    sees V_c(t) and dV_c/dt of a current that is piecewise linear in time (docs/MODEL.md §3.4).
 
     Returns (status, index, time): status 0 ok, 1 non-finite or absurd state ``index`` at
     ``time``, 2 mass matrix not positive definite at ``time``, 3 a wrong array size (x,
@@ -495,6 +548,7 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
     last = us.shape[0] - 1
     for step in range(n):
         iu = min(step, last)
+        tr = t0 + iu * dt
         # one call site for the four stages keeps the compiled code small
         for stage in range(4):
             if stage == 0:
@@ -507,7 +561,7 @@ def rk4_n(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, hs:
                 for k in range(nx):
                     xt[k] = out[k] + h * ks[j0 + k]
                 ts = t + h
-            if rhs_into(pf, iw, inert, jr, hs, hsl, ts, xt, us, iu, M, Mr, Ic, dinv, rr,
+            if rhs_into(pf, iw, inert, jr, hs, hsl, ts, xt, us, iu, tr, M, Mr, Ic, dinv, rr,
                         aux, ks, stage * nx) != 0:
                 return 2, -1, t
         for k in range(nx):
@@ -549,14 +603,14 @@ def rhs_eval(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
         return 3
     M, Mr, Ic, dinv, rr, ws = _carve(work)
     k0 = _INDEX[0]
-    st = rhs_into(pf, iw, inert, jr, hs, hsl, t, x, u.reshape((1, u.shape[0])), k0, M, Mr,
-                  Ic, dinv, rr, ws, xd, k0)
+    st = rhs_into(pf, iw, inert, jr, hs, hsl, t, x, u.reshape((1, u.shape[0])), k0, t, M,
+                  Mr, Ic, dinv, rr, ws, xd, k0)
     for a in range(10):
         for b in range(10):
             mass[a, b] = M[a, b]
         aux[2 + a] = xd[X_NU + a]
     for a in range(3):
-        aux[2 + a] += ws[4 + a]  # back to the relative acceleration zeta_r_dot
+        aux[2 + a] += ws[4 + a]  # back to the relative acceleration zeta_r_dot (u at t)
     aux[0] = ws[0]
     aux[1] = ws[1]
     if iw[I_JOINT] == RIGID and st == 0:

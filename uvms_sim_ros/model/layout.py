@@ -40,14 +40,19 @@ STATE_NAMES: tuple[str, ...] = (
 
 INPUT_NAMES: tuple[str, ...] = (
     'f_u', 'f_v', 'f_w', 'tau_p', 'tau_q', 'tau_r', 'tau_beta1', 'tau_beta2',
-    'current_x', 'current_y', 'current_z')
-NU_INPUT = 11
+    'current_x', 'current_y', 'current_z', 'current_rate_x', 'current_rate_y',
+    'current_rate_z')
+NU_INPUT = 14
 #: the actuator inputs (wrench and motor torques): a row of only these takes the model's current
 NU_ACTUATOR = 8
 U_ACTUATOR = slice(0, 8)
 U_WRENCH = slice(0, 6)
 U_MOTOR = slice(6, 8)
 U_CURRENT = slice(8, 11)
+#: dV_c/dt of the row (m/s^2, world ENU): the current is c + rate (t - t_row) (docs/MODEL.md §3.4)
+U_CURRENT_RATE = slice(11, 14)
+#: the inputs of bags written before the rate columns (their rate is 0)
+NU_INPUT_LEGACY = 11
 
 #: columns of :meth:`Outputs.as_row` (CSV header of offline runs)
 OUTPUT_COLUMNS: tuple[str, ...] = (
@@ -62,8 +67,9 @@ OUTPUT_COLUMNS: tuple[str, ...] = (
 #: first index of each state group (the kernels address the state as ``x[X_ALPHA + n]``)
 X_POS, X_QUAT, X_ALPHA, X_BETA, X_NU = P.start, Q.start, ALPHA.start, BETA.start, NU.start
 X_ALPHA_DOT, X_BETA_DOT, X_ZH, X_PHASE = ALPHA_DOT.start, BETA_DOT.start, ZH.start, PHASE.start
-#: first index of each input group: body wrench (6), motor torques (2), current (3)
+#: first index of each input group: body wrench (6), motor torques (2), current (3), its rate
 IU_FORCE, IU_TORQUE, IU_MOTOR, IU_CURRENT = 0, 3, U_MOTOR.start, U_CURRENT.start
+IU_CURRENT_RATE = U_CURRENT_RATE.start
 N_OUT = len(OUTPUT_COLUMNS)
 #: first column of each output group in :data:`OUTPUT_COLUMNS`
 (O_T, O_POS, O_QUAT, O_EULER, O_TWIST, O_ALPHA, O_ALPHA_DOT, O_BETA, O_BETA_DOT, O_TAU, O_ZH,
@@ -82,7 +88,8 @@ def _check_layout() -> None:
             raise AssertionError(f'state layout: {name} is not at index {index}')
     if len(STATE_NAMES) != NX or len(INPUT_NAMES) != NU_INPUT:  # pragma: no cover
         raise AssertionError('state or input names do not match NX / NU_INPUT')
-    if INPUT_NAMES[IU_MOTOR] != 'tau_beta1' or INPUT_NAMES[IU_CURRENT] != 'current_x':
+    if (INPUT_NAMES[IU_MOTOR] != 'tau_beta1' or INPUT_NAMES[IU_CURRENT] != 'current_x'
+            or INPUT_NAMES[IU_CURRENT_RATE] != 'current_rate_x'):
         raise AssertionError('input layout')  # pragma: no cover
 
 

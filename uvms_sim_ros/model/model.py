@@ -132,7 +132,7 @@ class UVMSModel:
         u = np.ascontiguousarray(u, dtype=float)
         if x.shape != (L.NX,):
             raise ValueError(f'state must have shape ({L.NX},), got {x.shape}')
-        if u.shape == (L.NU_ACTUATOR,):
+        if u.shape != (L.NU_INPUT,) and u.shape == (L.NU_ACTUATOR,):
             u = self.full_input(u, t)
         if u.shape != (L.NU_INPUT,):
             raise ValueError(f'input must have shape ({L.NU_INPUT},) {L.INPUT_NAMES} or '
@@ -172,7 +172,7 @@ class UVMSModel:
 
     def step_seq(self, x: np.ndarray, us: np.ndarray, t: float,
                  dt: float | None = None) -> np.ndarray:
-        """Advance len(us) RK4 steps, step k holding input row us[k] (shape (n, 11) or (n, 8)).
+        """Advance len(us) RK4 steps, step k holding row us[k] of shape (n, NU_INPUT) or (n, 8).
 
         One call for a whole sampled input profile (for example a sine evaluated at the start
         of every step): the same result as calling :meth:`step` per row, without the per-call

@@ -307,6 +307,8 @@ class UVMSSimNode(Node):
                 loop.wake()
             elif name == 'node.command_timeout':
                 loop.timeout = float(p.value)
+            elif name == 'node.current_ramp_time':
+                loop.ramp.ramp_time = float(p.value)
             elif name.startswith('node.') and name[len('node.'):] in LIMIT_NAMES:
                 loop.intake.set_limit(name[len('node.'):], float(p.value))
             elif name == 'model.current':

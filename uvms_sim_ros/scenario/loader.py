@@ -10,10 +10,10 @@ from pathlib import Path
 
 from uvms_sim_ros.config.yaml_io import load_yaml, loads_yaml
 from uvms_sim_ros.errors import ConfigError
-from uvms_sim_ros.model import INPUT_NAMES, load_params
+from uvms_sim_ros.model import load_params
 from uvms_sim_ros.paths import config_dir
 from uvms_sim_ros.scenario.checks import CHECKS
-from uvms_sim_ros.scenario.schema import Scenario, scenario_from_mapping
+from uvms_sim_ros.scenario.schema import INPUT_CHANNELS, Scenario, scenario_from_mapping
 
 
 def scenarios_dir() -> Path:
@@ -72,7 +72,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     path = resolve(name_or_path)
     raw = load_yaml(path)
     return scenario_from_mapping(raw, source=str(path), default_name=path.stem,
-                                 channels=tuple(INPUT_NAMES),
+                                 channels=INPUT_CHANNELS,
                                  validate_overrides=_validate_overrides, check_registry=CHECKS)
 
 
@@ -81,7 +81,7 @@ def loads_scenario(text: str, source: str = '<string>', default_name: str = 'sce
     """Load and validate a scenario from YAML text (tests, ad-hoc runs)."""
     raw = loads_yaml(text, source)
     return scenario_from_mapping(raw, source=source, default_name=default_name,
-                                 channels=tuple(INPUT_NAMES),
+                                 channels=INPUT_CHANNELS,
                                  validate_overrides=_validate_overrides, check_registry=CHECKS)
 
 

@@ -31,7 +31,7 @@ from uvms_sim_ros.model import INPUT_NAMES, layout, load_params, OUTPUT_COLUMNS,
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
 from uvms_sim_ros.scenario.profiles import Constant
 from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
-from uvms_sim_ros.scenario.schema import Scenario, Variant
+from uvms_sim_ros.scenario.schema import INPUT_CHANNELS, Scenario, Variant
 
 #: scenario ``initial`` keys that are model parameters (the model builds the state from them)
 _INITIAL_PARAMS = {'position': 'position0', 'euler': 'euler0', 'alpha': 'alpha0',
@@ -77,13 +77,33 @@ def steps_per_sample(dt: float, output_rate: float, source: str = '') -> int:
     return steps_per_period(dt, 1.0 / output_rate, f'{where}output_rate = {output_rate:g} Hz')
 
 
+def input_rows(profiles: tuple, t_k: np.ndarray, dt: float) -> np.ndarray:
+    """Return the (len(t_k), NU_INPUT) input rows of the steps starting at ``t_k`` (s).
+
+    Every channel holds its value at the step's start; the current ramps within the step to
+    its value at the step's end (the rate is the secant (c(t + dt) - c(t)) / dt), so the
+    current the kernels see is continuous and piecewise linear through the profile's values at
+    the step boundaries (docs/MODEL.md §3.4).
+    """
+    t_k = np.asarray(t_k, dtype=float)
+    out = np.zeros((t_k.size, len(INPUT_NAMES)))
+    for k, p in enumerate(profiles):
+        out[:, k] = p.value(t_k)
+    for j in range(3):
+        p = profiles[layout.IU_CURRENT + j]
+        if not p.constant_over(float(t_k[0]), float(t_k[-1]) + dt):
+            c0 = out[:, layout.IU_CURRENT + j]
+            out[:, layout.IU_CURRENT_RATE + j] = (p.value(t_k + dt) - c0) / dt
+    return out
+
+
 def variant_profiles(model: UVMSModel, variant: Variant) -> tuple:
-    """Return one Profile per input channel (INPUT_NAMES order) for ``variant`` on ``model``.
+    """Return one Profile per scenario channel (INPUT_CHANNELS order) for ``variant``.
 
     Without a current channel in the variant's inputs the current channels hold the model's
     current (module docstring).
     """
-    profiles = list(variant.input_profiles(tuple(INPUT_NAMES)))
+    profiles = list(variant.input_profiles(INPUT_CHANNELS))
     if not any(name in variant.inputs for name in INPUT_NAMES[layout.U_CURRENT]):
         current = model.current.values(np.zeros(1))[0]
         for k, value in zip(range(layout.IU_CURRENT, layout.IU_CURRENT + 3), current.tolist()):
@@ -130,7 +150,7 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
     """Run the sampling loop (see the module docstring); return (rows, steps, wall time)."""
     rows = np.empty((n_samples, len(OUTPUT_COLUMNS)))
     k_offsets = np.arange(n)
-    u_const = np.array([p.value(0.0) for p in profiles]) if constant_everywhere else None
+    u_const = input_rows(profiles, np.zeros(1), dt)[0] if constant_everywhere else None
     t0 = time.perf_counter()
     steps = 0
     for i in range(n_samples):
@@ -139,7 +159,7 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
         if u_const is not None:
             u_i = u_const
         else:
-            u_i = np.array([p.value(t_i) for p in profiles])
+            u_i = input_rows(profiles, np.array([t_i]), dt)[0]
         out = model.outputs(t_i, x, u_i)
         rows[i] = out.as_row()
         if recorder is not None:
@@ -151,9 +171,8 @@ def _integrate(scenario, variant, model, x, dt, n, n_samples, profiles, constant
             if u_const is not None:
                 held = HeldInput([step0], u_const.reshape(1, -1))
             else:
-                t_k = (step0 + k_offsets) * dt
-                held = HeldInput.from_block(step0, np.stack(
-                    [np.asarray(p.value(t_k), dtype=float) for p in profiles], axis=1))
+                held = HeldInput.from_block(step0, input_rows(profiles,
+                                                              (step0 + k_offsets) * dt, dt))
                 if recorder is not None:
                     for k, row in zip(held.steps.tolist(), held.rows):
                         recorder.inputs(k, row)

@@ -41,8 +41,9 @@ from uvms_sim_ros.model.layout import INPUT_NAMES
 from uvms_sim_ros.model.params import SCHEMA_BY_NAME
 from uvms_sim_ros.scenario.profiles import profile_from_mapping, ZERO
 
-#: The 11 model inputs, the channels a scenario may drive
-INPUT_CHANNELS = INPUT_NAMES
+#: The channels a scenario may drive: every model input but the current's rate, which the
+#: runner derives from the current's profile (docs/MODEL.md §3.4)
+INPUT_CHANNELS = tuple(n for n in INPUT_NAMES if not n.startswith('current_rate'))
 
 #: initial-state key -> (length, unit, description)
 INITIAL_KEYS = {

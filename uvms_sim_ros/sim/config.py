@@ -42,6 +42,10 @@ NODE_SCHEMA: tuple[ParamSpec, ...] = (
           'simulation time after the last cmd/wrench or cmd/motor_torque message at '
           'which that command is zeroed; 0 holds commands forever (cmd/current and '
           'model.current never time out)', 0.0, 1.0e6, live=True),
+    _node('current_ramp_time', 'float', 's',
+          'simulation time over which a change of the current (cmd/current, model.current) '
+          'ramps linearly, at least one control period (docs/MODEL.md §3.4); 0 applies it '
+          'at once, without its fluid-acceleration force', 0.0, 1.0e4, live=True),
     _node('frame_prefix', 'str', '',
           'prefix of the vehicle frame ids (base_frame, ee_frame), e.g. "uvms1/"'),
     _node('world_frame', 'str', '', 'world frame id (ENU), not prefixed',
@@ -101,6 +105,7 @@ class NodeConfig:
     publish_rate: float
     real_time_factor: float
     command_timeout: float
+    current_ramp_time: float
     frame_prefix: str
     world_frame: str
     base_frame: str

@@ -9,7 +9,8 @@ tick
 1. waits for the absolute wall-clock deadline (:class:`~uvms_sim_ros.sim.pacing.Pacer`;
    no wait at ``real_time_factor`` 0),
 2. applies the pending input (:meth:`CommandIntake.apply`: the one place where the effective
-   input ``u`` changes; each change is recorded as an ``applied_input`` with its step index),
+   input ``u`` changes; a changed current ramps, :mod:`uvms_sim_ros.sim.current_ramp`; each
+   change is recorded as an ``applied_input`` with its step index),
 3. advances the model by ``n`` RK4 steps with ``u`` held (``UVMSModel.step_n``); a stream
    that samples (``sample_steps(k0, n)``, ``sample(k, x, u)``, as the sensors of
    :mod:`uvms_sim_ros.sim.sensors`) has the period split at its sample steps and is handed
@@ -35,9 +36,11 @@ from typing import Any, Protocol
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, STATE_NAMES, UVMSModel
+from uvms_sim_ros.model.drive import ramped
 from uvms_sim_ros.model.layout import U_MOTOR
 from uvms_sim_ros.sim.commands import CommandIntake
 from uvms_sim_ros.sim.config import control_steps, NodeConfig
+from uvms_sim_ros.sim.current_ramp import CurrentRamp
 from uvms_sim_ros.sim.demo import demo_command
 from uvms_sim_ros.sim.pacing import LatenessStats, Pacer
 from uvms_sim_ros.sim.recording import NodeRecording
@@ -104,6 +107,9 @@ class SimulationLoop:
         self.x = self.x0.copy()
         self.step = 0  # physics step counter k: t = k dt
         self.u = np.zeros(len(INPUT_NAMES))
+        #: the commanded input (its current is the ramp's target); ``u`` is what is stepped
+        self.u_cmd = np.zeros(len(INPUT_NAMES))
+        self.ramp = CurrentRamp(cfg.current_ramp_time, self.period, model.params.current)
         self.intake = CommandIntake(cfg.base_frame_id, cfg.world_frame,
                                     {k: getattr(cfg, k) for k in
                                      ('max_force', 'max_torque', 'max_motor_torque',
@@ -245,6 +251,7 @@ class SimulationLoop:
         except DivergenceError as exc:
             self._on_divergence(exc)
             return
+        self.ramp.advance(self.u)
         if samplers:
             for k, xk in states:
                 for sampler in samplers:
@@ -269,16 +276,21 @@ class SimulationLoop:
         steps = sorted({k for s in samplers for k in s.sample_steps(k0, n)})
         x, k, states = self.x, k0, []
         for ks in steps:
-            x = self.model.step_n(x, u, k * dt, dt, ks - k)
+            x = self.model.step_n(x, ramped(u, k - k0, dt), k * dt, dt, ks - k)
             k = ks
             states.append((k, x))
         if k < k0 + n:
-            x = self.model.step_n(x, u, k * dt, dt, k0 + n - k)
+            x = self.model.step_n(x, ramped(u, k - k0, dt), k * dt, dt, k0 + n - k)
         return x, states
 
     def _apply_pending(self) -> None:
         """Apply the pending input (caller holds ``sim_lock``) and record a change."""
-        source = self.intake.apply(self.u, self.step, self.dt, self.timeout)
+        source = self.intake.apply(self.u_cmd, self.step, self.dt, self.timeout)
+        u = self.u_cmd.copy()
+        self.ramp.fill(u)  # a changed current ramps (sim/current_ramp.py)
+        if source is None and not np.array_equal(u, self.u):
+            source = 'current_ramp'
+        self.u = u
         if source is not None and self.recording is not None:
             self.recording.applied_input(self.t_ns(), self.step, self.dt, self.u, source)
 
@@ -332,6 +344,7 @@ class SimulationLoop:
         with self.sim_lock:
             self.x = self.x0.copy()
             self.intake.reset()
+            self.ramp.reset(self.intake.param_current)
             self.demo_active = False  # a reset also ends the demo
             was_diverged = self.diverged is not None
             self.diverged = None

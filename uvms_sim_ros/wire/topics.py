@@ -70,8 +70,9 @@ builtin_interfaces/Time stamp
 uint64 step
 # physics step (s)
 float64 dt
-# the 11 model inputs in INPUT_NAMES order: f_u f_v f_w (N), tau_p tau_q tau_r (N m),
-# tau_beta1 tau_beta2 (N m), current_x current_y current_z (m/s, world ENU)
+# the model inputs in INPUT_NAMES order: f_u f_v f_w (N), tau_p tau_q tau_r (N m),
+# tau_beta1 tau_beta2 (N m), current_x current_y current_z (m/s, world ENU) at `step`,
+# current_rate_x current_rate_y current_rate_z (m/s^2); bags of 11 values have no rate
 float64[] u
 # what caused the change: a topic name (cmd/wrench ...), "timeout", "reset", "initial"
 string source

@@ -1,0 +1,75 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The node's current ramp (sim/current_ramp.py) and its exact re-simulation from the bag."""
+
+import numpy as np
+from uvms_sim_ros.bag import open_bag
+from uvms_sim_ros.bag.resim import resimulate
+from uvms_sim_ros.model import INPUT_NAMES, load_params, UVMSModel
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.sim.config import load_node_defaults, NodeConfig
+from uvms_sim_ros.sim.current_ramp import CurrentRamp
+from uvms_sim_ros.sim.loop import SimulationLoop
+from uvms_sim_ros.sim.recording import NodeRecording
+
+
+def _rows(ramp, target, periods):
+    out = []
+    for _ in range(periods):
+        u = np.zeros(len(INPUT_NAMES))
+        u[L.U_CURRENT] = target
+        ramp.fill(u)
+        out.append(u.copy())
+        ramp.advance(u)
+    return np.array(out)
+
+
+def test_a_step_becomes_a_continuous_linear_ramp():
+    ramp = CurrentRamp(0.05, 0.01, np.zeros(3))
+    rows = _rows(ramp, [0.3, -0.1, 0.0], 8)
+    c, rate = rows[:, L.U_CURRENT], rows[:, L.U_CURRENT_RATE]
+    np.testing.assert_allclose(rate[:5], [[6.0, -2.0, 0.0]] * 5, rtol=1e-12)
+    assert not rate[5:].any(), 'the ramp ends at the target'
+    np.testing.assert_array_equal(c[5:], [[0.3, -0.1, 0.0]] * 3)
+    # continuous: each period starts where the last one ended
+    np.testing.assert_allclose(c[1:], c[:-1] + 0.01 * rate[:-1], atol=1e-15)
+    jump = CurrentRamp(0.0, 0.01, np.zeros(3))
+    rows = _rows(jump, [0.3, 0.0, 0.0], 2)
+    assert rows[0, L.IU_CURRENT] == 0.3 and not rows[:, L.U_CURRENT_RATE].any()
+
+
+def test_a_retarget_during_a_ramp_starts_from_where_the_current_is():
+    ramp = CurrentRamp(0.1, 0.01, np.zeros(3))
+    first = _rows(ramp, [0.2, 0.0, 0.0], 3)
+    back = _rows(ramp, [0.0, 0.0, 0.0], 12)
+    assert back[0, L.IU_CURRENT] == first[-1, L.IU_CURRENT] + 0.01 * first[-1, L.IU_CURRENT_RATE]
+    assert back[0, L.IU_CURRENT_RATE] < 0.0 and back[-1, L.IU_CURRENT] == 0.0
+
+
+def test_loop_ramps_a_commanded_current_and_the_bag_resimulates_it(tmp_path):
+    """cmd/current mid-run ramps over node.current_ramp_time; resim of the bag is exact."""
+    cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
+                        'thread_priority': 0, 'duration': 1.0, 'current_ramp_time': 0.3})
+    logs = []
+
+    def log(level, text):
+        logs.append((level, text))
+    loop = SimulationLoop(UVMSModel(load_params()), cfg, log)
+    info = NodeRecording.run_info(loop.model.params.to_dict(), loop.x0, loop.dt, loop.n_steps,
+                                  '/', cfg.to_dict(), 'uvms_sim')
+    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info, log)
+    rates = []
+    with loop.sim_lock:
+        for k in range(100):
+            if k == 10:
+                assert loop.intake.submit_current('world', (0.2, 0.1, 0.0))
+            loop.tick()
+            rates.append(loop.u[L.IU_CURRENT_RATE])
+    loop.recording.close()
+    ramping = np.flatnonzero(rates)
+    assert ramping[0] == 10 and len(ramping) == 30, 'a 0.3 s ramp: 30 periods of 10 ms'
+    assert loop.u[L.IU_CURRENT] == 0.2 and loop.x[L.X_POS] > 0.01
+    bag = open_bag(tmp_path / 'bag')
+    assert 'current_ramp' in bag.applied_input['source']
+    result = resimulate(bag)
+    assert max(e.max_abs for e in result.errors) <= 1e-12
