@@ -166,6 +166,8 @@ def test_replay_into_live_node(tmp_path, ros_domain):
     sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
         Parameter('node.record_path', value=str(out)),
         Parameter('node.duration', value=3.0),
+        # the reference bag predates the current ramp: its current steps at once
+        Parameter('node.current_ramp_time', value=0.0),
         Parameter('node.real_time_factor', value=0.5)])   # 20 ms of wall time per tick
     executor = SingleThreadedExecutor(context=ros_domain)
     executor.add_node(sim)

@@ -5,8 +5,11 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
+from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.currents import current_source
 from uvms_sim_ros.model.rotations import quat_to_rot
 from uvms_sim_ros.scenario.loader import loads_scenario
 from uvms_sim_ros.scenario.runner import run_scenario
@@ -144,3 +147,68 @@ def test_water_frame_energy_budget_closes_in_an_accelerating_current():
         budget.append(e_water(x, k + 40)[0] - e0 - work)
     assert moved > 1e-4, 'the fluid-acceleration couple did work'
     assert np.max(np.abs(budget)) < 1e-8 * max(1.0, moved) + 1e-9, np.max(np.abs(budget))
+
+
+# ---------------------------------------------------------------- current models (§3.5)
+
+GM = {'current_model': 'gauss_markov', 'current': [0.2, 0.1, 0.0], 'current_seed': 7,
+      'current_gm_sigma_speed': 0.03, 'current_gm_sigma_direction': 0.2,
+      'current_gm_tau': 5.0, 'current_gm_period': 0.1}
+
+
+def test_gauss_markov_statistics_match_mean_variance_and_correlation_time():
+    """Over 2e5 knots (5.6 hours at 0.1 s) the sample statistics are within sampling error."""
+    src = current_source(load_params(overrides=GM))
+    x = src.process(200_000)
+    phi = np.exp(-0.1 / 5.0)
+    n_eff = x.shape[0] * (1 - phi) / (1 + phi)  # independent samples of an AR(1) series
+    for k, (mean, sigma) in enumerate(((np.hypot(0.2, 0.1), 0.03),
+                                       (np.arctan2(0.1, 0.2), 0.2))):
+        xs = x[:, k]
+        assert abs(xs.mean() - mean) < 4 * sigma / np.sqrt(n_eff)
+        assert abs(xs.var() / sigma ** 2 - 1.0) < 4 * np.sqrt(2.0 / n_eff)
+        d = xs - xs.mean()
+        rho = float(d[1:] @ d[:-1] / (d @ d))
+        tau = -0.1 / np.log(rho)
+        # lag-1 correlation: standard error about sqrt((1 - phi^2) / N)
+        assert abs(rho - phi) < 4 * np.sqrt((1 - phi ** 2) / x.shape[0])
+        assert abs(tau / 5.0 - 1.0) < 0.05
+
+
+def test_gauss_markov_runs_repeat_by_seed_and_differ_between_seeds():
+    runs = {}
+    for seed in (7, 7, 8):
+        model = UVMSModel(load_params(overrides={**GM, 'current_seed': seed}))
+        runs.setdefault(seed, []).append(
+            model.step_n(model.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 4000))
+    np.testing.assert_array_equal(runs[7][0], runs[7][1])
+    assert np.max(np.abs(runs[7][0] - runs[8][0])) > 1e-6
+    # the noise is a function of the knot index: a later piece of the process does not
+    # depend on whether the earlier one was computed first
+    a = current_source(load_params(overrides=GM)).values(np.array([250.0]))
+    b = current_source(load_params(overrides=GM))
+    b.values(np.array([3.0]))
+    np.testing.assert_array_equal(a, b.values(np.array([250.0])))
+
+
+def test_gauss_markov_limits_clip_the_speed():
+    src = current_source(load_params(overrides={**GM, 'current_gm_sigma_speed': 0.5,
+                                                'current_gm_speed_limits': [0.1, 0.3]}))
+    s = src.process(5000)[:, 0]
+    assert s.min() == 0.1 and s.max() == 0.3
+
+
+def test_table_current_interpolates_a_csv_and_a_yaml_file(tmp_path):
+    (tmp_path / 'c.csv').write_text('t,U,V,W\n0,0,0,0\n2,0.1,0,0\n4,0.1,-0.2,0\n')
+    (tmp_path / 'c.yaml').write_text('[[0, 0, 0, 0], [2, 0.1, 0, 0], [4, 0.1, -0.2, 0]]\n')
+    for name in ('c.csv', 'c.yaml'):
+        src = current_source(load_params(overrides={'current_model': 'table',
+                                                    'current_table': str(tmp_path / name)}))
+        np.testing.assert_allclose(src.values(np.array([1.0, 3.0, 9.0])),
+                                   [[0.05, 0.0, 0.0], [0.1, -0.1, 0.0], [0.1, -0.2, 0.0]])
+    (tmp_path / 'bad.csv').write_text('t,U,V,W\n0,0,0,0\n0,1,0,0\n')
+    with pytest.raises(ConfigError, match='times must increase'):
+        current_source(load_params(overrides={'current_model': 'table',
+                                              'current_table': str(tmp_path / 'bad.csv')}))
+    with pytest.raises(ConfigError, match="needs 'current_table'"):
+        load_params(overrides={'current_model': 'table'})

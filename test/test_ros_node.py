@@ -29,7 +29,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from uvms_sim_ros.bag.reader import open_bag
 from uvms_sim_ros.errors import BagError, ConfigError
-from uvms_sim_ros.model import load_params, PARAM_SCHEMA
+from uvms_sim_ros.model import INPUT_NAMES, load_params, PARAM_SCHEMA
 from uvms_sim_ros.paths import config_file
 from uvms_sim_ros.ros.demo_run import plot_demo_bag
 from uvms_sim_ros.ros.node import UVMSSimNode
@@ -461,11 +461,13 @@ def test_demo_mode_with_recording_runs_for_duration(make_sim, tmp_path):
     data = open_bag(bag)
     assert data.storage == 'sqlite3'
     applied = data.applied_input
-    assert applied['source'][0] == 'initial,demo' and set(applied['source'][1:]) == {'demo'}
+    assert applied['source'][0] == 'initial,demo'
+    assert set(applied['source'][1:]) == {'demo', 'current_ramp'}, 'the current ramps'
     steps = applied['step']
     assert np.all(np.diff(steps) > 0) and np.all(steps % h.sim.loop.n_steps == 0)
     u = np.asarray(applied['u'])
-    assert u[:, 0].max() == 20.0 and u[-1].tolist() == [0.0] * 11
+    assert u[:, 0].max() == 20.0 and u[-1][:8].tolist() == [0.0] * 8
+    assert 0.0 < u[-1][INPUT_NAMES.index('current_y')] < 0.3 * 0.1, 'ramping back to 0'
     odom = data.odom
     pos = odom['position']
     assert pos[-1][0] > 0.5, 'the surge phase moved the vehicle forward'

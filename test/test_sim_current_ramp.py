@@ -3,6 +3,7 @@
 """The node's current ramp (sim/current_ramp.py) and its exact re-simulation from the bag."""
 
 import numpy as np
+import pytest
 from uvms_sim_ros.bag import open_bag
 from uvms_sim_ros.bag.resim import resimulate
 from uvms_sim_ros.model import INPUT_NAMES, load_params, UVMSModel
@@ -20,7 +21,7 @@ def _rows(ramp, target, periods):
         u[L.U_CURRENT] = target
         ramp.fill(u)
         out.append(u.copy())
-        ramp.advance(u)
+        ramp.advance()
     return np.array(out)
 
 
@@ -71,5 +72,33 @@ def test_loop_ramps_a_commanded_current_and_the_bag_resimulates_it(tmp_path):
     assert loop.u[L.IU_CURRENT] == 0.2 and loop.x[L.X_POS] > 0.01
     bag = open_bag(tmp_path / 'bag')
     assert 'current_ramp' in bag.applied_input['source']
+    result = resimulate(bag)
+    assert max(e.max_abs for e in result.errors) <= 1e-12
+
+
+@pytest.mark.parametrize('model', ['gauss_markov', 'table'])
+def test_a_node_run_in_each_current_model_resimulates_exactly(tmp_path, model):
+    """The model's current rides on every period's input row; the bag re-simulates exactly."""
+    (tmp_path / 'c.csv').write_text('t,U,V,W\n0,0,0,0\n0.3,0.2,0,0\n0.6,0.2,0.1,0\n')
+    over = {'current_model': model, 'current': [0.1, 0.0, 0.0], 'current_seed': 3,
+            'current_gm_sigma_speed': 0.05, 'current_gm_tau': 0.5, 'current_gm_period': 0.02,
+            'current_table': str(tmp_path / 'c.csv')}
+    cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
+                        'thread_priority': 0})
+    loop = SimulationLoop(UVMSModel(load_params(overrides=over)), cfg, lambda lv, t: None)
+    info = NodeRecording.run_info(loop.model.params.to_dict(), loop.x0, loop.dt, loop.n_steps,
+                                  '/', cfg.to_dict(), 'uvms_sim')
+    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info,
+                                   lambda lv, t: None)
+    with loop.sim_lock:
+        for _ in range(80):
+            loop.tick()
+    loop.recording.close()
+    bag = open_bag(tmp_path / 'bag')
+    u = np.asarray(bag.applied_input['u'])
+    assert len(u) >= 30 and np.ptp(u[:, L.IU_CURRENT]) > 0.01, 'the current changed'
+    # continuous: each period's row starts where the last one ended
+    ends = u[:-1, L.U_CURRENT] + loop.period * u[:-1, L.U_CURRENT_RATE]
+    np.testing.assert_allclose(u[1:, L.U_CURRENT], ends, atol=1e-12)
     result = resimulate(bag)
     assert max(e.max_abs for e in result.errors) <= 1e-12

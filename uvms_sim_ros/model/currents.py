@@ -1,20 +1,35 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The sea current of a model as a function of time (docs/MODEL.md §3.3).
+"""The sea current of a model as a function of time (docs/MODEL.md §3.3, §3.5).
 
 A :class:`CurrentSource` gives the uniform current V_c(t) (m/s, world ENU) that fills the
 current columns of the input rows when a caller gives only the actuator inputs
-(``UVMSModel.step_n(x, u[:8], ...)``, the scenario runner): the ``current`` model parameter
-is honoured everywhere the model is driven, not only by the node.
+(``UVMSModel.step_n(x, u[:8], ...)``, the scenario runner, the node): the ``current`` model
+parameter and the ``current_model`` are honoured everywhere the model is driven.
+
+Every source is a deterministic function of time: the Gauss-Markov noise is a function of
+``current_seed`` and the knot index only (Philox counter-based generator), never of wall time,
+so a run repeats bit for bit. The current is continuous and piecewise linear between knots;
+:meth:`CurrentSource.rows` gives each physics step the current at its start and the secant
+rate to its end (docs/MODEL.md §3.4).
 """
 
 from __future__ import annotations
 
-import numpy as np
-from uvms_sim_ros.model.layout import NU_ACTUATOR, NU_INPUT, U_CURRENT
-from uvms_sim_ros.model.params import UVMSParams
+import csv
+import math
+from pathlib import Path
+import threading
 
-__all__ = ['ConstantCurrent', 'CurrentSource', 'current_source']
+import numpy as np
+from uvms_sim_ros.config.yaml_io import load_yaml
+from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model.layout import NU_ACTUATOR, NU_INPUT, U_CURRENT, U_CURRENT_RATE
+from uvms_sim_ros.model.params import UVMSParams
+from uvms_sim_ros.paths import config_dir
+
+__all__ = ['ConstantCurrent', 'CurrentSource', 'GaussMarkovCurrent', 'TableCurrent',
+           'current_source', 'load_current_table']
 
 
 class CurrentSource:
@@ -30,13 +45,28 @@ class CurrentSource:
     def rows(self, actuators: np.ndarray, t0: float, dt: float) -> np.ndarray:
         """Return full inputs: the (n, 8) actuator inputs and the current at each step.
 
-        Row k holds from t0 + k dt and carries V_c(t0 + k dt).
+        Row k holds from t0 + k dt with V_c(t0 + k dt) and the secant rate
+        (V_c(t0 + (k + 1) dt) - V_c(t0 + k dt)) / dt, so the kernels follow the current
+        through its values at every step boundary (exactly, between knots).
         """
         act = np.atleast_2d(np.asarray(actuators, dtype=float))
-        out = np.zeros((act.shape[0], NU_INPUT))
+        n = act.shape[0]
+        out = np.zeros((n, NU_INPUT))
         out[:, :NU_ACTUATOR] = act
-        out[:, U_CURRENT] = self.values(t0 + dt * np.arange(act.shape[0]))
+        v = self.values(t0 + dt * np.arange(n + 1))
+        out[:, U_CURRENT] = v[:-1]
+        if not self.constant:
+            out[:, U_CURRENT_RATE] = (v[1:] - v[:-1]) / dt
         return out
+
+    def deviation(self, k0: int, n: int, dt: float, mean: np.ndarray) -> np.ndarray:
+        """Return (6,): V_c(t0) - mean and the secant rate over the n steps from step k0.
+
+        The node adds this to its ramped command current each control period (docs/MODEL.md
+        §3.5): for the constant model it is zero.
+        """
+        v = self.values(np.array([k0 * dt, (k0 + n) * dt]))
+        return np.concatenate((v[0] - mean, (v[1] - v[0]) / (n * dt)))
 
 
 class ConstantCurrent(CurrentSource):
@@ -50,7 +80,159 @@ class ConstantCurrent(CurrentSource):
         """Return the constant current at every time in ``t``."""
         return np.broadcast_to(self.current, (np.size(t), 3)).copy()
 
+    def deviation(self, k0: int, n: int, dt: float, mean: np.ndarray) -> np.ndarray:
+        """Return zeros: the node's command current is the whole current."""
+        return np.zeros(6)
+
+
+class _Knots(CurrentSource):
+    """A current linear between knots at t_j = j T (subclasses extend :meth:`_knots`)."""
+
+    constant = False
+
+    def __init__(self, period: float) -> None:
+        """Knots every ``period`` s."""
+        self.period = float(period)
+        self._v = np.zeros((0, 3))
+        self._lock = threading.Lock()
+
+    def _extend(self, count: int) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def knots(self, count: int) -> np.ndarray:
+        """Return the currents at the first ``count`` knot times, computing more as needed."""
+        with self._lock:
+            if self._v.shape[0] < count:
+                self._v = self._extend(max(count, 2 * self._v.shape[0]))
+            return self._v[:count]
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        """Return V_c at ``t`` (s >= 0), linear between knots."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        s = np.maximum(t, 0.0) / self.period
+        j = np.floor(s).astype(np.int64)
+        v = self.knots(int(j.max()) + 2)
+        f = (s - j)[:, None]
+        return v[j] + f * (v[j + 1] - v[j])
+
+
+class GaussMarkovCurrent(_Knots):
+    """First-order Gauss-Markov speed and direction around the mean current (§3.5).
+
+    At knots t_j = j T: x_{j+1} = m + phi (x_j - m) + sigma sqrt(1 - phi^2) w_j,
+    phi = exp(-T / tau), for x = speed and x = direction, each clipped to its limits; x_0 is a
+    stationary draw. V_c = (s cos psi, s sin psi, W) with the mean current's W. The normals
+    w_j of knot block b (1024 knots) come from Philox keyed by (seed, b): a function of the
+    seed and the knot index.
+    """
+
+    BLOCK = 1024
+
+    def __init__(self, p: UVMSParams) -> None:
+        """Take the ``current_gm_*`` parameters; the mean is the ``current`` parameter."""
+        super().__init__(p.current_gm_period)
+        cx, cy, cz = p.current
+        self.seed = int(p.current_seed)
+        self.mean = (math.hypot(cx, cy), math.atan2(cy, cx))
+        self.w = cz
+        self.sigma = (p.current_gm_sigma_speed, p.current_gm_sigma_direction)
+        self.limits = (p.current_gm_speed_limits, p.current_gm_direction_limits)
+        self.phi = math.exp(-self.period / p.current_gm_tau)
+        self._state = np.zeros((0, 2))
+
+    def noise(self, j0: int, j1: int) -> np.ndarray:
+        """Return the (j1 - j0, 2) standard normals of knots j0 .. j1 - 1."""
+        out = []
+        for b in range(j0 // self.BLOCK, (j1 - 1) // self.BLOCK + 1):
+            gen = np.random.Generator(np.random.Philox(key=np.array([self.seed, b],
+                                                                    dtype=np.uint64)))
+            block = gen.standard_normal((self.BLOCK, 2))
+            lo = max(j0 - b * self.BLOCK, 0)
+            hi = min(j1 - b * self.BLOCK, self.BLOCK)
+            out.append(block[lo:hi])
+        return np.concatenate(out)
+
+    def process(self, count: int) -> np.ndarray:
+        """Return (count, 2): speed (m/s) and direction (rad) at the first ``count`` knots."""
+        have = self._state.shape[0]
+        if have >= count:
+            return self._state[:count]
+        w = self.noise(have, count)
+        x = np.empty((count, 2))
+        x[:have] = self._state
+        m = np.array(self.mean)
+        sig = np.array(self.sigma)
+        lo = np.array([self.limits[0][0], self.limits[1][0]])
+        hi = np.array([self.limits[0][1], self.limits[1][1]])
+        gain = sig * math.sqrt(1.0 - self.phi * self.phi)
+        for j in range(have, count):
+            if j == 0:
+                xj = m + sig * w[0]
+            else:
+                xj = m + self.phi * (x[j - 1] - m) + gain * w[j - have]
+            x[j] = np.minimum(np.maximum(xj, lo), hi)
+        self._state = x
+        return x
+
+    def _extend(self, count: int) -> np.ndarray:
+        x = self.process(count)
+        return np.column_stack((x[:, 0] * np.cos(x[:, 1]), x[:, 0] * np.sin(x[:, 1]),
+                                np.full(count, self.w)))
+
+
+def load_current_table(path: str) -> np.ndarray:
+    """Read a current table: (n, 4) rows t (s), U, V, W (m/s, world ENU), t increasing.
+
+    CSV with a header row naming t,U,V,W, or YAML holding a list of [t, U, V, W]; a relative
+    path is taken from msg_configs/. ConfigError names the file and what is wrong.
+    """
+    p = Path(path)
+    if not p.is_absolute() and not p.is_file():
+        p = config_dir() / p
+    if not p.is_file():
+        raise ConfigError(f"current_table '{path}': file not found (also not in {config_dir()})")
+    try:
+        if p.suffix.lower() in ('.yaml', '.yml'):
+            rows = load_yaml(p)
+        else:
+            with p.open(newline='') as fh:
+                rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith('#')]
+            if rows and [c.strip() for c in rows[0]] == ['t', 'U', 'V', 'W']:
+                rows = rows[1:]
+        table = np.array([[float(v) for v in r] for r in rows], dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f'{p}: a current table holds rows t, U, V, W of numbers ({exc})') \
+            from exc
+    if table.ndim != 2 or table.shape[1] != 4 or table.shape[0] < 1:
+        raise ConfigError(f'{p}: a current table holds rows t, U, V, W; got shape '
+                          f'{table.shape}')
+    if not np.all(np.isfinite(table)) or np.any(np.diff(table[:, 0]) <= 0.0):
+        raise ConfigError(f'{p}: the times must increase and every value be finite')
+    if np.any(np.abs(table[:, 1:]) > 5.0):
+        raise ConfigError(f'{p}: a current component beyond 5 m/s (the model allows 5)')
+    return table
+
+
+class TableCurrent(CurrentSource):
+    """V_c(t) interpolated linearly in a table of (t, U, V, W), held beyond its ends."""
+
+    constant = False
+
+    def __init__(self, table: np.ndarray) -> None:
+        """Hold the (n, 4) table."""
+        self.table = np.asarray(table, dtype=float)
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        """Return V_c at the times ``t`` (s)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        tt = self.table[:, 0]
+        return np.column_stack([np.interp(t, tt, self.table[:, 1 + k]) for k in range(3)])
+
 
 def current_source(params: UVMSParams) -> CurrentSource:
-    """Return the current of ``params``."""
+    """Return the current of ``params`` (``current_model``, docs/MODEL.md §3.5)."""
+    if params.current_model == 'gauss_markov':
+        return GaussMarkovCurrent(params)
+    if params.current_model == 'table':
+        return TableCurrent(load_current_table(params.current_table))
     return ConstantCurrent(params.current)

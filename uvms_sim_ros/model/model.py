@@ -123,7 +123,7 @@ class UVMSModel:
         """Return ``u`` as a full input row: actuator-only rows get the model's current at t."""
         u = np.ascontiguousarray(u, dtype=float)
         if u.shape == (L.NU_ACTUATOR,):
-            return self.current.rows(u, float(t), 1.0)[0]
+            return self.current.rows(u, float(t), self.dt_default)[0]
         return u
 
     def _check_inputs(self, x: np.ndarray, u: np.ndarray,
@@ -165,8 +165,12 @@ class UVMSModel:
                n: int = 1) -> np.ndarray:
         """Advance n RK4 steps of ``dt`` (default params.dt) with u held; returns a new state.
 
-        Raises DivergenceError naming the first bad state component and the time.
+        Raises DivergenceError naming the first bad state component and the time. An
+        actuator-only ``u`` in a current that changes (``current_model``) is stepped with the
+        current of each step (:meth:`step_seq`).
         """
+        if (not self.current.constant and np.shape(u) == (L.NU_ACTUATOR,) and int(n) > 0):
+            return self.step_seq(x, np.tile(np.asarray(u, dtype=float), (int(n), 1)), t, dt)
         x, u = self._check_inputs(x, u, t)
         return self._advance(x, u.reshape(1, L.NU_INPUT), t, dt, int(n))
 

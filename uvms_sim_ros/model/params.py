@@ -85,8 +85,28 @@ PARAM_SCHEMA: tuple[ParamSpec, ...] = (
     # --- environment ---
     _f('rho', 'kg/m^3', 'water density [P Table I]', 0.0, 2000.0, low_open=True),
     _f('g', 'm/s^2', 'gravitational acceleration [R]', 0.0, 20.0),
-    _a('current', 3, 'm/s', 'constant sea current (U, V, W) in the world frame (ENU) [P]',
-       -5.0, 5.0, live=True),
+    _a('current', 3, 'm/s', 'constant sea current (U, V, W) in the world frame (ENU) [P]; '
+       'the mean of the gauss_markov model', -5.0, 5.0, live=True),
+    _s('current_model', ('constant', 'gauss_markov', 'table'),
+       "the current (docs/MODEL.md §3.5): 'constant' the current parameter, 'gauss_markov' "
+       "seeded first-order processes on speed and direction, 'table' current_table"),
+    ParamSpec('current_seed', 'int', '1', 'seed of the gauss_markov current', 0, 2**31 - 1),
+    _f('current_gm_sigma_speed', 'm/s', 'gauss_markov: stationary sigma of the speed',
+       0.0, 5.0),
+    _f('current_gm_sigma_direction', 'rad',
+       'gauss_markov: stationary sigma of the horizontal direction', 0.0, 10.0),
+    _f('current_gm_tau', 's', 'gauss_markov: correlation time of speed and direction', 0.0,
+       1.0e6, low_open=True),
+    _f('current_gm_period', 's',
+       'gauss_markov: spacing of the process knots; the current is linear between them',
+       0.0, 1.0e3, low_open=True),
+    _a('current_gm_speed_limits', 2, 'm/s', 'gauss_markov: (min, max) of the speed', 0.0, 5.0),
+    _a('current_gm_direction_limits', 2, 'rad',
+       'gauss_markov: (min, max) of the direction, from +x (East) towards +y', -20.0, 20.0),
+    ParamSpec('current_table', 'str', '',
+              'table: CSV (header t,U,V,W) or YAML ([[t, U, V, W], ...]) file of the current '
+              '(s, m/s world ENU), interpolated linearly, held beyond its ends; a relative '
+              'path is taken from msg_configs/'),
     # --- hull [P Table I] ---
     _f('m_v', 'kg', 'vehicle mass', 0.0, 1.0e5, low_open=True),
     _f('l_v', 'm', 'hull length (cylinder along i_v)', 0.0, 100.0, low_open=True),
@@ -183,6 +203,15 @@ class UVMSParams:
     rho: float
     g: float
     current: tuple[float, ...]
+    current_model: str
+    current_seed: int
+    current_gm_sigma_speed: float
+    current_gm_sigma_direction: float
+    current_gm_tau: float
+    current_gm_period: float
+    current_gm_speed_limits: tuple[float, ...]
+    current_gm_direction_limits: tuple[float, ...]
+    current_table: str
     m_v: float
     l_v: float
     d_v: float
@@ -237,6 +266,13 @@ class UVMSParams:
             raise ConfigError(
                 f"parameter 'bw_a' = {self.bw_a:g} 1/rad must be >= |bw_b| = {abs(self.bw_b):g}"
                 ' for a passive Bouc-Wen element (docs/MODEL.md §4.3)')
+        for name in ('current_gm_speed_limits', 'current_gm_direction_limits'):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ConfigError(f"parameter '{name}' = ({lo:g}, {hi:g}): expected min <= max")
+        if self.current_model == 'table' and not self.current_table:
+            raise ConfigError("parameter 'current_model' = 'table' needs 'current_table', the "
+                              'file of the current (t, U, V, W)')
         for n in range(2):
             if self.l_c[n] > self.l_link[n]:
                 raise ConfigError(

@@ -12,8 +12,8 @@ scenarios whose inputs are constant everywhere use ``UVMSModel.step_n``.
 Output row i is ``model.outputs(t_i, x_i, u(t_i))`` at t_i = i n dt, i = 0 .. floor(T rate).
 
 The current [R]: a variant that drives none of the current channels runs in the model's own
-current (the ``current`` parameter of its overrides or preset, docs/MODEL.md §3.3); one that
-drives any of them gives all three (unspecified channels 0).
+current (``current`` and ``current_model`` of its overrides or preset, docs/MODEL.md §3.3,
+§3.5); one that drives any of them gives all three (unspecified channels 0).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from uvms_sim_ros.bag.runrecorder import RunRecorder
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, layout, load_params, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
-from uvms_sim_ros.scenario.profiles import Constant
+from uvms_sim_ros.scenario.profiles import Constant, Profile
 from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
 from uvms_sim_ros.scenario.schema import INPUT_CHANNELS, Scenario, Variant
 
@@ -105,10 +105,37 @@ def variant_profiles(model: UVMSModel, variant: Variant) -> tuple:
     """
     profiles = list(variant.input_profiles(INPUT_CHANNELS))
     if not any(name in variant.inputs for name in INPUT_NAMES[layout.U_CURRENT]):
-        current = model.current.values(np.zeros(1))[0]
-        for k, value in zip(range(layout.IU_CURRENT, layout.IU_CURRENT + 3), current.tolist()):
-            profiles[k] = Constant(value)
+        if model.current.constant:
+            current = model.current.values(np.zeros(1))[0].tolist()
+            for j in range(3):
+                profiles[layout.IU_CURRENT + j] = Constant(current[j])
+        else:
+            for j in range(3):
+                profiles[layout.IU_CURRENT + j] = _SourceProfile(model.current, j)
     return tuple(profiles)
+
+
+class _SourceProfile(Profile):
+    """Component j of the model's own current (a Gauss-Markov or table current)."""
+
+    kind = 'model current'
+
+    def __init__(self, source, j: int) -> None:
+        self.source = source
+        self.j = j
+
+    def value(self, t):
+        """Return V_c,j at ``t`` (s)."""
+        v = self.source.values(np.atleast_1d(np.asarray(t, dtype=float)))[:, self.j]
+        return float(v[0]) if np.ndim(t) == 0 else v
+
+    def constant_over(self, t_a: float, t_b: float) -> bool:
+        """Return False: the model's current changes."""
+        return False
+
+    def to_mapping(self) -> dict:
+        """Return the mapping form (the model's current is set by parameters)."""
+        return {'type': self.kind}
 
 
 def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None = None,

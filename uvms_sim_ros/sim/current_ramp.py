@@ -9,7 +9,9 @@ its present value to the new one over ``node.current_ramp_time`` seconds of simu
 period's start and its rate (``current_rate_*``), so the kernels see a continuous, piecewise
 linear current; the rows are recorded as ``applied_input`` and re-simulate exactly. A ramp
 time of 0 applies a change at once, as a current held from the next period on, without the
-fluid-acceleration force of the change.
+fluid-acceleration force of the change. With a ``current_model`` that changes by itself
+(Gauss-Markov, table) the loop adds the model's deviation from the ``current`` parameter to
+the ramped command current (docs/MODEL.md §3.5).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ class CurrentRamp:
         self.value = np.array(current, dtype=float).reshape(3)
         self.target = self.value.copy()
         self.slope = np.zeros(3)
+        self.rate = np.zeros(3)
 
     def fill(self, u: np.ndarray) -> None:
         """Turn the target current in ``u[U_CURRENT]`` into this period's current and rate.
@@ -57,12 +60,13 @@ class CurrentRamp:
             self.slope[:] = 0.0
         remaining = self.target - self.value
         last = np.abs(remaining) <= np.abs(self.slope) * self.period * (1.0 + 1e-12)
+        self.rate = np.where(last, remaining / self.period, self.slope)
         u[U_CURRENT] = self.value
-        u[U_CURRENT_RATE] = np.where(last, remaining / self.period, self.slope)
+        u[U_CURRENT_RATE] = self.rate
 
-    def advance(self, u: np.ndarray) -> None:
-        """Move the current to the end of the period stepped with ``u``."""
-        rate = u[U_CURRENT_RATE]
+    def advance(self) -> None:
+        """Move the current to the end of the period just stepped."""
+        rate = self.rate
         if not np.any(rate):
             return
         end = self.value + rate * self.period

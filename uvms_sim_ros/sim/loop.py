@@ -37,7 +37,7 @@ import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, STATE_NAMES, UVMSModel
 from uvms_sim_ros.model.drive import ramped
-from uvms_sim_ros.model.layout import U_MOTOR
+from uvms_sim_ros.model.layout import U_CURRENT, U_CURRENT_RATE, U_MOTOR
 from uvms_sim_ros.sim.commands import CommandIntake
 from uvms_sim_ros.sim.config import control_steps, NodeConfig
 from uvms_sim_ros.sim.current_ramp import CurrentRamp
@@ -110,6 +110,7 @@ class SimulationLoop:
         #: the commanded input (its current is the ramp's target); ``u`` is what is stepped
         self.u_cmd = np.zeros(len(INPUT_NAMES))
         self.ramp = CurrentRamp(cfg.current_ramp_time, self.period, model.params.current)
+        self.mean = np.array(model.params.current, dtype=float)
         self.intake = CommandIntake(cfg.base_frame_id, cfg.world_frame,
                                     {k: getattr(cfg, k) for k in
                                      ('max_force', 'max_torque', 'max_motor_torque',
@@ -251,7 +252,7 @@ class SimulationLoop:
         except DivergenceError as exc:
             self._on_divergence(exc)
             return
-        self.ramp.advance(self.u)
+        self.ramp.advance()
         if samplers:
             for k, xk in states:
                 for sampler in samplers:
@@ -288,6 +289,10 @@ class SimulationLoop:
         source = self.intake.apply(self.u_cmd, self.step, self.dt, self.timeout)
         u = self.u_cmd.copy()
         self.ramp.fill(u)  # a changed current ramps (sim/current_ramp.py)
+        if not self.model.current.constant:  # plus the model's own current (§3.5)
+            d = self.model.current.deviation(self.step, self.n_steps, self.dt, self.mean)
+            u[U_CURRENT] += d[:3]
+            u[U_CURRENT_RATE] += d[3:]
         if source is None and not np.array_equal(u, self.u):
             source = 'current_ramp'
         self.u = u
