@@ -75,18 +75,26 @@ def sources_digest(folder: Path | None = None) -> str:
     return digest.hexdigest()
 
 
-def drop_stale_cache(dispatchers: Iterable[Any]) -> bool:
+def drop_stale_cache(dispatchers: Iterable[Any], extra: tuple[str, ...] = (),
+                     stamp_name: str = _STAMP) -> bool:
     """Empty the numba caches of ``dispatchers`` if the kernel sources changed since they filled.
 
-    The digest of the sources is kept in a stamp file beside the cache index. Returns True when
-    the caches were emptied. Never raises: without numba's cache internals (a future numba, a
-    read-only cache folder) the caches are left as they are.
+    The digest of the sources is kept in a stamp file beside the cache index. ``extra``: more
+    source files of this folder that the dispatchers compile in (a caller of the kernels
+    outside :data:`KERNEL_SOURCES`), which then keep a stamp of their own (``stamp_name``).
+    Returns True when the caches were emptied. Never raises: without numba's cache internals
+    (a future numba, a read-only cache folder) the caches are left as they are.
     """
     try:
         dispatchers = list(dispatchers)
         folder = Path(dispatchers[0]._cache._cache_path)
-        stamp = folder / _STAMP
+        stamp = folder / stamp_name
         digest = sources_digest()
+        if extra:
+            more = hashlib.sha256(digest.encode())
+            for name in extra:
+                more.update((Path(__file__).resolve().parent / name).read_bytes())
+            digest = more.hexdigest()
         if stamp.exists() and stamp.read_text().strip() == digest:
             return False
         for d in dispatchers:

@@ -1,0 +1,137 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The batch kernel: B systems in one call give bit for bit what B separate models give."""
+
+import numpy as np
+import pytest
+from uvms_sim_ros.errors import DivergenceError
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.batch import BatchModel, stack_kernel_args
+
+# every joint model, both presets, and every coupling mode (the decoupled ones carry 6 rows of
+# hydrostatic points instead of 2: the one array whose shape differs)
+MIXED = (
+    ('default', {}),
+    ('default', {'joint': 'rigid'}),
+    ('default', {'joint': 'torsional', 'k_l': 0.05}),
+    ('paper', {}),
+    ('paper', {'joint': 'hysteretic', 'friction': True}),
+    ('default', {'coupling': 'none'}),
+    ('default', {'coupling': 'km'}),
+    ('default', {'coupling': 'fixed_base', 'rotor': 'full'}),
+)
+
+
+def _params():
+    return [load_params(preset=preset, overrides=over) for preset, over in MIXED]
+
+
+def _inputs(b):
+    u = np.zeros((b, L.NU_INPUT))
+    u[:, 0] = np.linspace(-20.0, 20.0, b)   # surge force, N
+    u[:, 6] = 0.1                           # motor torques, N m
+    u[:, 7] = np.linspace(0.0, 0.08, b)
+    u[:, 8] = 0.05                          # current x, m/s
+    return u
+
+
+def test_shapes_that_differ_between_presets_are_only_the_hydrostatic_points():
+    kps = [UVMSModel(p).kp for p in _params()]
+    for name in ('pf', 'iw', 'inert', 'jr', 'hsl'):
+        assert len({getattr(kp, name).shape for kp in kps}) == 1, name
+    assert sorted({kp.hs.shape for kp in kps}) == [(2, 4), (6, 4)]
+    args = stack_kernel_args(kps)
+    assert args.hs.shape == (len(kps), 24)
+    assert sorted(set(args.nhs.tolist())) == [2, 6]
+
+
+@pytest.mark.parametrize('threads', [1, 2, 3])
+def test_mixed_batch_is_bit_for_bit_the_separate_models(threads):
+    params = _params()
+    u = _inputs(len(params))
+    with BatchModel(params, threads=threads) as batch:
+        x = batch.initial_states()
+        t = 0.0
+        for _ in range(3):  # three control periods of 40 steps
+            x, status = batch.step_n(x, u, t, n=40)
+            t += 40 * batch.dt_default
+        assert status.ok().all()
+    for k, p in enumerate(params):
+        model = UVMSModel(p)
+        xs, t = model.initial_state(), 0.0
+        for _ in range(3):
+            xs = model.step_n(xs, u[k], t, n=40)
+            t += 40 * model.dt_default
+        assert np.array_equal(xs, x[k]), f'system {k} {MIXED[k]}'
+
+
+def test_input_rows_per_step_match_step_seq():
+    params = _params()[:4]
+    rng = np.random.default_rng(7)
+    us = rng.normal(0.0, 0.05, size=(len(params), 30, L.NU_INPUT))
+    with BatchModel(params, threads=2) as batch:
+        x, status = batch.step_n(batch.initial_states(), us, 0.25, n=30)
+    assert status.ok().all()
+    for k, p in enumerate(params):
+        model = UVMSModel(p)
+        assert np.array_equal(model.step_seq(model.initial_state(), us[k], 0.25), x[k])
+
+
+def test_a_diverging_system_is_reported_and_the_others_go_on():
+    params = _params()[:5]
+    u = _inputs(len(params))
+    u[1, 6] = 1e12  # absurd motor torque: system 1 diverges
+    u[3, 6] = 1e12
+    with BatchModel(params, threads=2) as batch:
+        x0 = batch.initial_states()
+        x1, status = batch.step_n(x0, u, 0.0, n=2000)
+        failed = status.status.copy()
+        x2, status = batch.step_n(x1, u, 1.0, n=10)
+        assert np.array_equal(status.status, failed), 'a failed system stays failed'
+        assert np.array_equal(x2[1], x1[1]) and np.array_equal(x2[3], x1[3]), 'skipped'
+    assert failed.tolist() == [0, 1, 0, 1, 0]
+    for k in (1, 3):
+        with pytest.raises(DivergenceError) as info:
+            UVMSModel(params[k]).step_n(x0[k], u[k], 0.0, n=2000)
+        assert info.value.state_name == L.STATE_NAMES[status.state_index[k]]
+        assert info.value.time == status.time[k]
+        assert info.value.state_name in status.describe(k)
+    for k in (0, 2, 4):
+        model = UVMSModel(params[k])
+        xs = model.step_n(model.step_n(x0[k], u[k], 0.0, n=2000), u[k], 1.0, n=10)
+        assert np.array_equal(xs, x2[k]), k
+        assert status.describe(k) == ''
+
+
+def test_reset_status_lets_a_failed_system_step_again():
+    p = load_params()
+    u = np.zeros(L.NU_INPUT)
+    with BatchModel([p, p], threads=1) as batch:
+        x0 = batch.initial_states()
+        bad = np.tile(u, (2, 1))
+        bad[0, 6] = 1e12
+        batch.step_n(x0, bad, 0.0, n=2000)
+        assert batch.status.ok().tolist() == [False, True]
+        batch.reset_status()
+        x, status = batch.step_n(x0, u, 0.0, n=5)
+        assert status.ok().all()
+        assert np.array_equal(x[0], UVMSModel(p).step_n(x0[0], u, 0.0, n=5))
+
+
+def test_bad_arguments_are_rejected_by_name():
+    p = load_params()
+    with BatchModel([p, p], threads=2) as batch:
+        x = batch.initial_states()
+        with pytest.raises(ValueError, match='states must have shape'):
+            batch.step_n(x[:1], np.zeros(L.NU_INPUT), 0.0)
+        with pytest.raises(ValueError, match='inputs must have shape'):
+            batch.step_n(x, np.zeros((3, L.NU_INPUT)), 0.0)
+        u = np.zeros((2, L.NU_INPUT))
+        u[1, 4] = np.nan
+        with pytest.raises(ValueError, match=f'input {L.INPUT_NAMES[4]} of system 1'):
+            batch.step_n(x, u, 0.0)
+        with pytest.raises(ValueError, match='dt'):
+            batch.step_n(x, np.zeros(L.NU_INPUT), 0.0, dt=-1.0)
+    with pytest.raises(ValueError, match='at least one system'):
+        stack_kernel_args([])

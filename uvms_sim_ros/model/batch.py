@@ -1,0 +1,262 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Step many independent systems in one compiled call per thread: :class:`BatchModel`.
+
+Each of the B systems has its own parameter set (its own :class:`KernelArgs`), its own state
+and its own input rows; all advance together by the same number of RK4 steps of the same
+``dt``. The compiled loop :func:`rk4_batch` calls the one stepper of the model,
+``kernels.rk4_n``, once per system: the equations exist once (docs/MODEL.md §9), and a system
+stepped in a batch gives bit for bit the state that ``UVMSModel.step_n`` gives it alone.
+
+How the cores are used: Python threads, each running :func:`rk4_batch` over its share of the
+systems with the GIL released (every kernel is compiled ``nogil``). Not numba's
+``parallel=True``: its default threading layer on a machine without TBB or OpenMP
+(workqueue) aborts when two threads launch parallel kernels at once, which a Dask worker's
+threads or a node's executor may do; a parallel region would also compile ``rk4_n`` a
+second time inside it. Threads need no threading layer, call the same compiled stepper the
+single model calls, and cost a few tens of µs per batch call (one hand-off per thread).
+
+Shapes that differ between parameter sets: ``pf``, ``iw``, ``inert``, ``jr`` and ``hsl`` have
+the same shape for every preset and joint model (rigid, torsional, hysteretic); ``hs`` has 2
+rows (hull weight and buoyancy) with coupling ``full`` / ``fixed_base`` and 6 with ``none`` /
+``km`` (the frozen payload's points). The batch stores ``hs`` flat, padded to the longest,
+with each system's row count, and hands every system a C-contiguous view of its own rows.
+
+Divergence does not stop the batch: a system whose step fails keeps its status, index and
+time (the codes of ``rk4_n``: 1 non-finite or absurd state, 2 mass matrix not positive
+definite), its row of the result is the state rk4_n stopped at, and later calls skip it
+(its row passes through unchanged); the others go on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+import math
+import os
+from typing import NamedTuple
+
+import numpy as np
+from uvms_sim_ros.model import kernels as K
+from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.jit import drop_stale_cache, jit
+from uvms_sim_ros.model.kernel_data import KernelArgs
+from uvms_sim_ros.model.model import UVMSModel
+from uvms_sim_ros.model.params import UVMSParams
+
+__all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'rk4_batch', 'stack_kernel_args']
+
+#: rk4_batch status of a system that has not failed
+OK = 0
+
+
+class BatchArgs(NamedTuple):
+    """The kernel arrays of B systems, stacked along a first axis of length B."""
+
+    pf: np.ndarray      # (B, N_PF)
+    iw: np.ndarray      # (B, N_IW) int64
+    inert: np.ndarray   # (B, 2, 5, 6, 6)
+    jr: np.ndarray      # (B, 5, 3)
+    hs: np.ndarray      # (B, 4 H): hs rows flattened, padded to the longest H
+    nhs: np.ndarray     # (B,) intp: rows of hs per system
+    hsl: np.ndarray     # (B, 4, 4)
+
+
+def stack_kernel_args(kps: Sequence[KernelArgs]) -> BatchArgs:
+    """Stack the kernel arrays of several models (``UVMSModel.kp``) into :class:`BatchArgs`.
+
+    Raises ValueError for an empty list or arrays whose shapes differ where they may not
+    (every array but ``hs``).
+    """
+    if len(kps) == 0:
+        raise ValueError('a batch needs at least one system, got none')
+    first = kps[0]
+    for k, kp in enumerate(kps):
+        for name in ('pf', 'iw', 'inert', 'jr', 'hsl'):
+            a, b = getattr(kp, name), getattr(first, name)
+            if a.shape != b.shape:
+                raise ValueError(f'system {k}: {name} has shape {a.shape}, expected {b.shape} '
+                                 'as system 0')
+        if kp.hs.ndim != 2 or kp.hs.shape[1] != 4:
+            raise ValueError(f'system {k}: hs has shape {kp.hs.shape}, expected (n, 4)')
+    nhs = np.array([kp.hs.shape[0] for kp in kps], dtype=np.intp)
+    hs = np.zeros((len(kps), 4 * int(nhs.max())))
+    for k, kp in enumerate(kps):
+        hs[k, :kp.hs.size] = kp.hs.ravel()
+
+    def stack(name: str, dtype: type) -> np.ndarray:
+        return np.ascontiguousarray(np.stack([getattr(kp, name) for kp in kps]), dtype=dtype)
+
+    return BatchArgs(stack('pf', np.float64), stack('iw', np.int64), stack('inert', np.float64),
+                     stack('jr', np.float64), hs, nhs, stack('hsl', np.float64))
+
+
+@jit
+def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
+              hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
+              t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
+              index: np.ndarray, times: np.ndarray, work: np.ndarray, first: int,
+              stride: int) -> int:
+    """Advance systems first, first + stride, ... by n RK4 steps each (``kernels.rk4_n``).
+
+    x, out: (B, NX) states before and after; us: (B, m, NU_INPUT) input rows per system (step
+    k holds row min(k, m - 1), as rk4_n); status, index, times: (B,) per system, in and out:
+    a system whose status is not 0 is skipped (its ``out`` row is its ``x`` row), one that
+    fails now gets rk4_n's (status, index, time). work: (N_WORK,) scratch of this caller.
+    Returns the number of systems stepped, or -1 if an array's first axis is not B.
+    """
+    nsys = pf.shape[0]
+    if (x.shape[0] != nsys or out.shape[0] != nsys or us.shape[0] != nsys
+            or status.shape[0] != nsys or index.shape[0] != nsys or times.shape[0] != nsys
+            or iw.shape[0] != nsys or inert.shape[0] != nsys or jr.shape[0] != nsys
+            or hs.shape[0] != nsys or nhs.shape[0] != nsys or hsl.shape[0] != nsys):
+        return -1
+    stepped = 0
+    for b in range(first, nsys, stride):
+        if status[b] != OK:
+            for k in range(x.shape[1]):
+                out[b, k] = x[b, k]
+            continue
+        rows = nhs[b]
+        st, idx, tf = K.rk4_n(pf[b], iw[b], inert[b], jr[b], hs[b, :4 * rows].reshape((rows, 4)),
+                              hsl[b], x[b], us[b], t0, dt, n, out[b], work)
+        status[b] = st
+        index[b] = idx
+        times[b] = tf
+        stepped += 1
+    return stepped
+
+
+class BatchStatus(NamedTuple):
+    """Per system: rk4_n's status (0 ok), the bad state index (or -1) and the failure time."""
+
+    status: np.ndarray   # (B,) int64
+    state_index: np.ndarray  # (B,) int64
+    time: np.ndarray     # (B,) s
+
+    def ok(self) -> np.ndarray:
+        """Return a (B,) bool mask of the systems that have not failed."""
+        return self.status == OK
+
+    def describe(self, k: int) -> str:
+        """Return what went wrong with system k in words ('' if nothing did)."""
+        st = int(self.status[k])
+        if st == OK:
+            return ''
+        t = float(self.time[k])
+        if st == 1:
+            return f'state {L.STATE_NAMES[int(self.state_index[k])]} diverged at t = {t:g} s'
+        if st == 2:
+            return f'mass matrix not positive definite at t = {t:g} s'
+        return f'kernel refused its arrays (status {st}): a bug'
+
+
+def default_threads() -> int:
+    """Return the number of threads a batch uses by default: the usable cores."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class BatchModel:
+    """B independent UVMS models stepped together (module docstring).
+
+    ``systems``: UVMSParams or UVMSModel, one per system. The status of every system persists
+    across calls (:attr:`status`); :meth:`reset_status` clears it.
+    """
+
+    def __init__(self, systems: Sequence[UVMSParams | UVMSModel], threads: int | None = None):
+        """Stack the kernel data of ``systems``; ``threads`` (default: the usable cores)."""
+        self.models = [s if isinstance(s, UVMSModel) else UVMSModel(s) for s in systems]
+        self.args = stack_kernel_args([m.kp for m in self.models])
+        self.size = len(self.models)
+        nthreads = default_threads() if threads is None else int(threads)
+        if nthreads < 1:
+            raise ValueError(f'threads = {threads!r} must be >= 1')
+        self.threads = min(nthreads, self.size)
+        self.dt_default = self.models[0].dt_default
+        self._work = np.empty((self.threads, K.N_WORK))
+        self._pool = (ThreadPoolExecutor(self.threads - 1, thread_name_prefix='uvms-batch')
+                      if self.threads > 1 else None)
+        self.status = BatchStatus(np.zeros(self.size, dtype=np.int64),
+                                  np.full(self.size, -1, dtype=np.int64), np.zeros(self.size))
+
+    def close(self) -> None:
+        """Stop the worker threads (also done when the model is garbage collected)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def __enter__(self) -> BatchModel:
+        """Return self (``with BatchModel(...) as batch``)."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Stop the worker threads."""
+        self.close()
+
+    def initial_states(self) -> np.ndarray:
+        """Return the (B, NX) initial states, one per system (``UVMSModel.initial_state``)."""
+        return np.stack([m.initial_state() for m in self.models])
+
+    def reset_status(self) -> None:
+        """Mark every system as not failed."""
+        self.status.status[:] = OK
+        self.status.state_index[:] = -1
+        self.status.time[:] = 0.0
+
+    def _inputs(self, u: np.ndarray) -> np.ndarray:
+        """Return u as a C-contiguous (B, m, NU_INPUT) array, checking shape and finiteness."""
+        u = np.asarray(u, dtype=float)
+        nu = L.NU_INPUT
+        if u.shape == (nu,):
+            u = np.broadcast_to(u, (self.size, 1, nu))
+        elif u.shape == (self.size, nu):
+            u = u.reshape(self.size, 1, nu)
+        elif not (u.ndim == 3 and u.shape[0] == self.size and u.shape[2] == nu
+                  and u.shape[1] > 0):
+            raise ValueError(f'inputs must have shape ({nu},), ({self.size}, {nu}) or '
+                             f'({self.size}, m, {nu}) {tuple(L.INPUT_NAMES)}, got {u.shape}')
+        bad = np.argwhere(~np.isfinite(u))
+        if bad.size:
+            b, k, j = (int(v) for v in bad[0])
+            raise ValueError(f'input {L.INPUT_NAMES[j]} of system {b} at row {k} = '
+                             f'{u[b, k, j]!r} is not finite')
+        return np.ascontiguousarray(u)
+
+    def step_n(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None,
+               n: int = 1) -> tuple[np.ndarray, BatchStatus]:
+        """Advance every system not failed by n RK4 steps of ``dt``; return (new x, status).
+
+        x: (B, NX). u: (NU_INPUT,) for all, (B, NU_INPUT) per system, or (B, m, NU_INPUT)
+        input rows per system (step k holds row min(k, m - 1)). Failed systems keep their
+        state and status; nothing raises for a diverging system (see :attr:`status`).
+        """
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != (self.size, L.NX):
+            raise ValueError(f'states must have shape ({self.size}, {L.NX}), got {x.shape}')
+        us = self._inputs(u)
+        h = self.dt_default if dt is None else float(dt)
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f'step dt = {dt!r} s must be positive and finite')
+        if n < 0:
+            raise ValueError(f'number of steps n = {n} must be >= 0')
+        out = np.empty_like(x)
+        a = self.args
+        s = self.status
+
+        def run(first: int) -> int:
+            return rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, x, us, float(t), h,
+                             int(n), out, s.status, s.state_index, s.time, self._work[first],
+                             first, self.threads)
+
+        futures = ([self._pool.submit(run, j) for j in range(1, self.threads)]
+                   if self._pool is not None else [])
+        counts = [run(0)] + [f.result() for f in futures]
+        if min(counts) < 0:
+            raise RuntimeError('rk4_batch refused its arrays (first axis not B): a bug')
+        return out, s
+
+
+drop_stale_cache([rk4_batch], extra=('batch.py',), stamp_name='uvms_sim_ros.batch_sources.sha256')
