@@ -48,6 +48,9 @@ __all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'rk4_batch', 'stack_kernel_
 
 #: rk4_batch status of a system that has not failed
 OK = 0
+#: below this many system-steps per call the batch runs on the calling thread alone: a
+#: hand-off to a worker thread costs some 50 us, the work of 25 RK4 steps
+MIN_THREADED_STEPS = 200
 
 
 class BatchArgs(NamedTuple):
@@ -246,14 +249,16 @@ class BatchModel:
         a = self.args
         s = self.status
 
-        def run(first: int) -> int:
+        def run(first: int, stride: int) -> int:
             return rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, x, us, float(t), h,
                              int(n), out, s.status, s.state_index, s.time, self._work[first],
-                             first, self.threads)
+                             first, stride)
 
-        futures = ([self._pool.submit(run, j) for j in range(1, self.threads)]
-                   if self._pool is not None else [])
-        counts = [run(0)] + [f.result() for f in futures]
+        if self._pool is None or self.size * n < MIN_THREADED_STEPS:
+            counts = [run(0, 1)]
+        else:  # thread j steps systems j, j + threads, ... (balanced when some have failed)
+            futures = [self._pool.submit(run, j, self.threads) for j in range(1, self.threads)]
+            counts = [run(0, self.threads)] + [f.result() for f in futures]
         if min(counts) < 0:
             raise RuntimeError('rk4_batch refused its arrays (first axis not B): a bug')
         return out, s
