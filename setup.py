@@ -75,6 +75,8 @@ setup(
             'pin',
         ],
         'bench': ['mujoco'],
+        # uvms_sweep --scheduler: a Dask distributed cluster (the tests start a local one)
+        'sweep': ['distributed'],
     },
     zip_safe=True,
     maintainer='uvms_sim_ros contributors',
@@ -95,6 +97,7 @@ setup(
             'uvms_demo = uvms_sim_ros.ros.demo_run:main',
             'uvms_bag_plot = uvms_sim_ros.bag.plot:main',
             'uvms_estimator_example = uvms_sim_ros.ros.estimator_example:main',
+            'uvms_sweep = uvms_sim_ros.sweep.cli:main',
         ],
     },
 )

@@ -41,8 +41,9 @@ LAYERS = (
     'bag',       # L4  uvms_sim_ros/bag/
     'sim',       # L5  uvms_sim_ros/sim/
     'scenario',  # L6  uvms_sim_ros/scenario/
-    'ros',       # L7  uvms_sim_ros/ros/
-    'bench',     # L8  uvms_sim_ros/bench/
+    'sweep',     # L7  uvms_sim_ros/sweep/
+    'ros',       # L8  uvms_sim_ros/ros/
+    'bench',     # L9  uvms_sim_ros/bench/
 )
 TOP_MODULES = ('errors', 'paths')  # with uvms_sim_ros itself (__init__.py): layer 'top'
 LEVEL = {layer: level for level, layer in enumerate(LAYERS)}

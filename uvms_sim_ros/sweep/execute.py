@@ -1,0 +1,270 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Run the runs of a sweep: one worker function, three ways to spread it, a resumable table.
+
+:func:`run_one` runs one run (a scenario YAML text) and returns its table row; it is a plain
+top-level function of picklable arguments, so the same code runs in this process, in a local
+process pool (the default, one process per core) and on a Dask distributed cluster
+(``--scheduler``). A run's row depends on its text and the metrics only, never on where or
+when it ran, so every executor gives the same table.
+
+:class:`SweepTable` keeps ``table.csv`` in the output directory: each finished run is
+appended as one line (flushed and synced to disk) as soon as it returns, and a later start
+with the same spec reads the file back and runs only the runs that are missing. A line cut
+short by a kill is dropped. At the end the table is rewritten sorted by run number.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import csv
+import io
+import math
+import multiprocessing
+import os
+from pathlib import Path
+import time
+from typing import Any, NamedTuple
+
+from uvms_sim_ros.errors import ConfigError, DivergenceError
+from uvms_sim_ros.scenario.checks import rms_deviation, run_checks, statistic
+from uvms_sim_ros.scenario.loader import loads_scenario
+from uvms_sim_ros.scenario.results import ScenarioRun
+from uvms_sim_ros.scenario.runner import run_variant
+from uvms_sim_ros.sweep.spec import Metric, SweepSpec
+
+__all__ = ['RunTask', 'SweepTable', 'execute', 'run_one', 'tasks_of']
+
+DIGEST_FILE = 'spec.sha256'
+TABLE_FILE = 'table.csv'
+
+
+class RunTask(NamedTuple):
+    """Everything a worker needs for one run (picklable, no file access)."""
+
+    index: int
+    text: str            # the run's scenario YAML
+    metrics: tuple       # Metric
+    checks: bool
+
+
+def tasks_of(spec: SweepSpec, skip: Iterable[int] = ()) -> list[RunTask]:
+    """Return the tasks of the runs of ``spec`` not in ``skip``, in run order."""
+    done = set(skip)
+    return [RunTask(r.index, t, spec.metrics, spec.checks)
+            for r, t in zip(spec.runs, spec.run_texts) if r.index not in done]
+
+
+def _metric(run: ScenarioRun, m: Metric) -> float:
+    res = run[m.variant]
+    if m.kind == 'rms_deviation':
+        return rms_deviation(res, run[m.reference], m.quantities)
+    return statistic(res, m.stat, m.quantities[0])
+
+
+def run_one(task: RunTask) -> dict:
+    """Run one task; return its row: run, metrics, check numbers, status ('ok' or why not).
+
+    A run that diverges gives NaN metrics and its DivergenceError as status; it does not
+    stop the sweep.
+    """
+    scenario = loads_scenario(task.text, source=f'sweep run {task.index}')
+    row: dict[str, Any] = {'run': task.index}
+    try:
+        results = {v.name: run_variant(scenario, v) for v in scenario.variants}
+    except DivergenceError as exc:
+        for m in task.metrics:
+            row[m.name] = math.nan
+        row['status'] = f'diverged: {exc}'
+        return row
+    run = ScenarioRun(scenario=scenario, results=results, duration=scenario.duration)
+    for m in task.metrics:
+        row[m.name] = _metric(run, m)
+    if task.checks:
+        for i, res in enumerate(run_checks(run)):
+            row[f'check{i}.{res.name}.passed'] = float(res.passed)
+            for key, value in res.numbers.items():
+                row[f'check{i}.{res.name}.{key}'] = float(value)
+    row['status'] = 'ok'
+    return row
+
+
+# ---- the table ----------------------------------------------------------------------------
+
+def _cell(value: Any) -> str:
+    """Return the CSV text of one value: floats as their shortest exact repr."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, list):
+        return ' '.join(_cell(v) for v in value)
+    return str(value)
+
+
+class SweepTable:
+    """``table.csv`` of a sweep in ``out``: resumable, one line per finished run."""
+
+    def __init__(self, spec: SweepSpec, out: Path, restart: bool = False) -> None:
+        """Open (or start) the table of ``spec`` in ``out``.
+
+        Raises ConfigError if ``out`` holds the table of a different spec (unless
+        ``restart``, which starts afresh).
+        """
+        self.spec = spec
+        self.out = Path(out)
+        self.path = self.out / TABLE_FILE
+        self.out.mkdir(parents=True, exist_ok=True)
+        digest_path = self.out / DIGEST_FILE
+        digest = spec.digest()
+        if restart and self.path.exists():
+            self.path.unlink()
+        if digest_path.exists() and self.path.exists() \
+                and digest_path.read_text().strip() != digest:
+            raise ConfigError(f'{self.out}: holds the table of a different sweep spec (or an '
+                              f'edited {spec.source}); use --restart to start afresh or choose '
+                              'another --out')
+        digest_path.write_text(digest + '\n')
+        self.axis_values = {r.index: dict(r.values) for r in spec.runs}
+        self.header: list[str] | None = None
+        self.rows: dict[int, dict[str, str]] = {}
+        if self.path.exists():
+            self._read()
+
+    def _read(self) -> None:
+        """Read the finished runs back, dropping a last line cut short by a kill."""
+        data = self.path.read_bytes()
+        if data and not data.endswith(b'\n'):
+            data = data[:data.rfind(b'\n') + 1]
+            self.path.write_bytes(data)
+        reader = csv.DictReader(io.StringIO(data.decode('utf-8')))
+        self.header = list(reader.fieldnames) if reader.fieldnames else None
+        for line in reader:
+            try:
+                index = int(line['run'])
+            except (KeyError, TypeError, ValueError):
+                continue
+            if index in self.axis_values and None not in line.values():
+                self.rows[index] = line
+        if self.header is None:
+            self.path.unlink()
+
+    @property
+    def done(self) -> set[int]:
+        """Return the numbers of the finished runs."""
+        return set(self.rows)
+
+    def _columns(self, row: Mapping[str, Any]) -> list[str]:
+        axes = [a.key for a in self.spec.axes]
+        rest = [k for k in row if k not in ('run', 'status', *axes)]
+        return ['run', *axes, *rest, 'status']
+
+    def append(self, row: Mapping[str, Any]) -> None:
+        """Append one finished run (its axis values are added here) and sync it to disk."""
+        full = {'run': row['run'], **self.axis_values[int(row['run'])]}
+        full.update({k: v for k, v in row.items() if k != 'run'})
+        new = self.header is None
+        if new:
+            self.header = self._columns(full)
+        assert self.header is not None
+        text = {k: _cell(full.get(k, math.nan)) for k in self.header}
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=self.header, lineterminator='\n')
+        if new:
+            writer.writeheader()
+        writer.writerow(text)
+        with open(self.path, 'a', encoding='utf-8') as f:
+            f.write(buf.getvalue())
+            f.flush()
+            os.fsync(f.fileno())
+        self.rows[int(row['run'])] = text
+
+    def finish(self) -> Path:
+        """Rewrite the table sorted by run number (atomically); return its path."""
+        if self.header is None:
+            return self.path
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=self.header, lineterminator='\n')
+        writer.writeheader()
+        for index in sorted(self.rows):
+            writer.writerow(self.rows[index])
+        tmp = self.path.with_suffix('.csv.tmp')
+        tmp.write_text(buf.getvalue(), encoding='utf-8')
+        os.replace(tmp, self.path)
+        return self.path
+
+    def records(self) -> list[dict[str, str]]:
+        """Return the rows sorted by run number (text cells)."""
+        return [self.rows[i] for i in sorted(self.rows)]
+
+
+# ---- executors ------------------------------------------------------------------------------
+
+def _serial(tasks: Sequence[RunTask]) -> Iterator[dict]:
+    for task in tasks:
+        yield run_one(task)
+
+
+def _pool(tasks: Sequence[RunTask], jobs: int) -> Iterator[dict]:
+    """Run the tasks in ``jobs`` fresh processes ('spawn': no threads or locks inherited)."""
+    ctx = multiprocessing.get_context('spawn')
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        pending = {pool.submit(run_one, t) for t in tasks}
+        try:
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    yield fut.result()
+        finally:
+            for fut in pending:
+                fut.cancel()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(tasks: Sequence[RunTask], address: str, timeout: float) -> Iterator[dict]:
+    """Run the tasks on the Dask distributed cluster whose scheduler is at ``address``.
+
+    ``timeout``: seconds to wait for the scheduler to answer.
+    """
+    try:
+        from distributed import as_completed, Client
+    except ImportError as exc:
+        raise ConfigError('--scheduler needs the Dask distributed package: pip install '
+                          'distributed (or .[sweep])') from exc
+    try:
+        client = Client(address, set_as_default=False, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ConfigError(f'--scheduler {address}: cannot connect to a Dask scheduler there '
+                          f'({exc})') from exc
+    try:
+        futures = client.map(run_one, list(tasks), pure=False,
+                             key=[f'uvms-sweep-run-{t.index}-{os.getpid()}-{time.time_ns()}'
+                                  for t in tasks])
+        try:
+            with client.as_current():
+                for fut in as_completed(futures):
+                    yield fut.result()
+        finally:
+            client.cancel(futures)
+    finally:
+        client.close()
+
+
+def execute(tasks: Sequence[RunTask], jobs: int = 1, scheduler: str | None = None,
+            connect_timeout: float = 30.0) -> Iterator[dict]:
+    """Yield the row of every task as it finishes.
+
+    Serially (jobs 1), in a process pool of ``jobs`` processes, or on the Dask scheduler at
+    ``scheduler`` (waiting up to ``connect_timeout`` s for it).
+    """
+    if not tasks:
+        return iter(())
+    if scheduler:
+        return _dask(tasks, scheduler, connect_timeout)
+    if jobs <= 1 or len(tasks) == 1:
+        return _serial(tasks)
+    return _pool(tasks, min(jobs, len(tasks)))
+
+
+Progress = Callable[[dict], None]
