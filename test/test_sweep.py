@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """uvms_sweep: planning, metrics, the resumable table, reproducibility, errors, executors."""
 
+import os
 from pathlib import Path
 import textwrap
 
@@ -214,6 +215,30 @@ def test_a_local_process_pool_gives_the_same_table(tmp_path):
     assert serial.table.read_bytes() == pooled.table.read_bytes()
 
 
+#: /proc/net/tcp{,6} hex of 127.0.0.1 and ::1
+_LOOPBACK = {'0100007F', '00000000000000000000000001000000'}
+
+
+def _listening_hosts():
+    """Return the local hex addresses of this process's listening TCP sockets (Linux /proc)."""
+    inodes = set()
+    for fd in os.listdir('/proc/self/fd'):
+        try:
+            target = os.readlink(f'/proc/self/fd/{fd}')
+        except OSError:
+            continue
+        if target.startswith('socket:['):
+            inodes.add(target[8:-1])
+    hosts = []
+    for table in ('/proc/net/tcp', '/proc/net/tcp6'):
+        with open(table, encoding='ascii') as f:
+            for line in f.read().splitlines()[1:]:
+                fields = line.split()
+                if fields[3] == '0A' and fields[9] in inodes:  # 0A: LISTEN
+                    hosts.append(fields[1].split(':')[0])
+    return hosts
+
+
 def test_a_dask_cluster_gives_the_same_table(tmp_path):
     distributed = pytest.importorskip('distributed')
     spec = load_sweep(_spec(tmp_path, RANDOM))
@@ -223,6 +248,8 @@ def test_a_dask_cluster_gives_the_same_table(tmp_path):
                                   protocol='tcp://', host='127.0.0.1', scheduler_port=0,
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith('tcp://127.0.0.1:')
+        hosts = _listening_hosts()
+        assert len(hosts) >= 3 and set(hosts) <= _LOOPBACK, hosts
         res = cli.run_sweep(spec, tmp_path / 'd', plot=False, scheduler=cluster.scheduler_address)
         workers = len(cluster.scheduler_info['workers'])
     assert workers == 2 and res.ran == 4

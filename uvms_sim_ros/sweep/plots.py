@@ -46,7 +46,18 @@ def _number(text: str) -> float:
         return math.nan
 
 
-def _heat(ax, rows: Sequence[Mapping], req: PlotRequest) -> None:
+def _axis_label(spec: SweepSpec, key: str) -> str:
+    """Return the label of axis ``key`` (a relative axis holds factors of the scenario value)."""
+    return f'{key} (factor of the scenario value)' if key in spec.relative else key
+
+
+def _text(value: str) -> str:
+    """Return a table cell shortened for a legend (numbers to 4 significant digits)."""
+    v = _number(value)
+    return f'{v:.4g}' if math.isfinite(v) else str(value)
+
+
+def _heat(ax, spec: SweepSpec, rows: Sequence[Mapping], req: PlotRequest) -> None:
     xs = sorted({_number(r[req.x]) for r in rows})
     ys = sorted({_number(r[req.y]) for r in rows})
     grid = np.full((len(ys), len(xs)), np.nan)
@@ -66,8 +77,8 @@ def _heat(ax, rows: Sequence[Mapping], req: PlotRequest) -> None:
             if math.isfinite(grid[i, j]):
                 ax.text(j + 0.5, i + 0.5, f'{grid[i, j]:.3g}', ha='center', va='center',
                         fontsize=7, color='w')
-    ax.set_xlabel(req.x)
-    ax.set_ylabel(req.y)
+    ax.set_xlabel(_axis_label(spec, req.x))
+    ax.set_ylabel(_axis_label(spec, req.y))
     plt.colorbar(mesh, ax=ax, label=req.metric)
 
 
@@ -83,12 +94,12 @@ def _line(ax, spec: SweepSpec, rows: Sequence[Mapping], req: PlotRequest) -> Non
             groups.setdefault(tuple(r[k] for k in others), []).append(r)
         for key, members in groups.items():
             members = sorted(members, key=lambda r: _number(r[req.x]))
-            label = ', '.join(f'{k} = {v}' for k, v in zip(others, key)) or None
+            label = ', '.join(f'{k} = {_text(v)}' for k, v in zip(others, key)) or None
             ax.plot([_number(r[req.x]) for r in members],
                     [_number(r[req.metric]) for r in members], 'o-', ms=4, label=label)
         if others and len(groups) <= 12:
             ax.legend(fontsize=7)
-    ax.set_xlabel(req.x)
+    ax.set_xlabel(_axis_label(spec, req.x))
     ax.set_ylabel(req.metric)
     ax.grid(True, alpha=0.3)
 
@@ -112,7 +123,7 @@ def plot_all(spec: SweepSpec, rows: Sequence[Mapping], out: Path) -> list[Path]:
     for req in spec.plots or default_plots(spec):
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         if req.y:
-            _heat(ax, ok, req)
+            _heat(ax, spec, ok, req)
             name = f'{req.metric}__{req.x}__{req.y}'
         elif req.x:
             _line(ax, spec, ok, req)

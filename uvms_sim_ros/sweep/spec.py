@@ -55,6 +55,8 @@ PARAM_NAMES = tuple(s.name for s in PARAM_SCHEMA)
 #: scenario ``initial`` blocks backed by a model parameter (the base of a relative sample)
 _INITIAL_PARAMS = {'position': 'position0', 'euler': 'euler0', 'alpha': 'alpha0',
                    'viv_phase': 'viv_phase0'}
+#: the source name of a run's generated scenario text while it is validated
+_RUN_SOURCE = '<sweep run>'
 _KEY_RE = re.compile(r'^(?:(initial|inputs)\.)?([A-Za-z_][A-Za-z0-9_]*)'
                      r'(?:\.([A-Za-z_][A-Za-z0-9_]*))?(?:\[(\d+)\])?$')
 
@@ -137,6 +139,7 @@ class SweepSpec:
     plots: tuple
     seed: int
     duration: float
+    relative: tuple = ()        # keys sampled as factors of the scenario's value
 
     def digest(self) -> str:
         """Return the SHA-256 of everything that determines the table (runs and metrics)."""
@@ -604,13 +607,17 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
         try:
             text = run_scenario_text(raw_scn, run, axes, keep, apply_to, relative,
                                      f'{name}.{run.index}', duration)
-            loads_scenario(text, source=f'{source} run {run.index}')
+            loads_scenario(text, source=_RUN_SOURCE)
         except ConfigError as exc:
             values = ', '.join(f'{k} = {v!r}' for k, v in run.values)
+            why = str(exc)
+            if why.startswith(_RUN_SOURCE):  # a line of the generated text means nothing here
+                why = why.split(': ', 1)[-1]
             raise ConfigError(f'{_at(raw, "sweep", source)}sweep: run {run.index} ({values}) '
-                              f'is not a valid scenario: {exc}') from exc
+                              f'is not a valid scenario: {why}') from exc
         texts.append(text)
     return SweepSpec(name=name, source=source, scenario=scenario, mode=mode, axes=axes,
                      runs=runs, run_texts=tuple(texts), metrics=metrics, checks=checks,
                      plots=plots, seed=seed,
-                     duration=float(duration if duration is not None else scenario.duration))
+                     duration=float(duration if duration is not None else scenario.duration),
+                     relative=tuple(relative))
