@@ -4,12 +4,18 @@
 
 import os
 from pathlib import Path
+import signal
+import subprocess
+import sys
 import textwrap
+import time
 
 import numpy as np
 import pytest
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.scenario.checks import rms_deviation
 from uvms_sim_ros.scenario.loader import loads_scenario
+from uvms_sim_ros.scenario.runner import run_variant
 from uvms_sim_ros.sweep import cli
 from uvms_sim_ros.sweep.execute import run_one, SweepTable, tasks_of
 from uvms_sim_ros.sweep.spec import load_sweep
@@ -88,8 +94,6 @@ def test_the_metric_is_the_scenario_deviation_of_that_run(tmp_path):
     assert dict(scn.variant('c_j=0.2').overrides)['c_j'] == 0.2
     assert dict(scn.variant('c_j=0.2').overrides)['k_l'] == 0.02
     assert 'c_j' not in dict(scn.variant('rigid').overrides), 'apply_to leaves rigid alone'
-    from uvms_sim_ros.scenario.checks import rms_deviation
-    from uvms_sim_ros.scenario.runner import run_variant
     res = {v.name: run_variant(scn, v) for v in scn.variants}
     assert row['ee_dev'] == rms_deviation(res['c_j=0.2'], res['rigid'], ('x_e', 'z_e'))
 
@@ -270,3 +274,36 @@ def test_list_runs_prints_the_plan_without_running(tmp_path, capsys):
     assert len(out) == 4 and out[0].startswith('0: C_d = ')
     assert not (tmp_path / 'out').exists()
     assert np.isfinite(float(out[0].split('C_d = ')[1].split(',')[0]))
+
+
+def test_a_sweep_stopped_by_ctrl_c_resumes_where_it_stopped(tmp_path):
+    """The command itself, interrupted by SIGINT while it runs, then started again."""
+    spec = _spec(tmp_path, RANDOM.replace('samples: 4', 'samples: 12').replace(
+        'duration: 1.0', 'duration: 20.0'))
+    out = tmp_path / 'o'
+    table = out / 'table.csv'
+    proc = subprocess.Popen([sys.executable, '-m', 'uvms_sim_ros.sweep.cli', str(spec), '--jobs',
+                             '1', '--no-plot', '--out', str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120.0
+        while not (table.exists() and len(_table(table)) >= 2):  # the header and one run
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, 'no run finished'
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert 'interrupted' in err and 'run the same command again' in err
+    before = {int(line.split(',')[0]) for line in _table(table)[1:]}
+    assert 1 <= len(before) < 12
+    ran = []
+    res = cli.run_sweep(load_sweep(spec), out, plot=False, on_row=lambda r: ran.append(r['run']))
+    assert res.resumed == len(before) and res.ran == 12 - len(before) and res.complete
+    assert sorted(ran + sorted(before)) == list(range(12)), 'no finished run was done again'
+    fresh = cli.run_sweep(load_sweep(spec), tmp_path / 'fresh', plot=False)
+    assert res.table.read_bytes() == fresh.table.read_bytes()
