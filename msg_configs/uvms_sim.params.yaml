@@ -24,7 +24,7 @@
       rho: 1000.0                     # kg/m^3
       g: 9.81                         # m/s^2
       current: [0.0, 0.0, 0.0]        # m/s, world ENU
-      current_model: constant         # constant | gauss_markov | table (docs/MODEL.md §3.5)
+      current_model: constant         # constant | gauss_markov | table | profile (§3.5)
       current_seed: 0                 # gauss_markov: seed of its noise
       current_gm_sigma_speed: 0.02    # m/s
       current_gm_sigma_direction: 0.2 # rad
@@ -33,6 +33,7 @@
       current_gm_speed_limits: [0.0, 2.0]              # m/s
       current_gm_direction_limits: [-6.3, 6.3]         # rad from +x towards +y
       current_table: ''               # table: CSV t,U,V,W or YAML [[t, U, V, W], ...]
+      current_profile: ''             # profile: CSV z,U,V,W or YAML [[z, U, V, W], ...]
       # hull, Table I
       m_v: 53.97                      # kg
       l_v: 1.1                        # m

@@ -212,3 +212,39 @@ def test_table_current_interpolates_a_csv_and_a_yaml_file(tmp_path):
                                               'current_table': str(tmp_path / 'bad.csv')}))
     with pytest.raises(ConfigError, match="needs 'current_table'"):
         load_params(overrides={'current_model': 'table'})
+
+
+def _profile(tmp_path, rows):
+    path = tmp_path / 'profile.csv'
+    path.write_text('z,U,V,W\n' + ''.join(f'{z},{u},{v},{w}\n' for z, u, v, w in rows))
+    return str(path)
+
+
+def test_a_uniform_profile_is_the_constant_current(tmp_path):
+    """Depth profile (§3.6) with one value everywhere: the physics of that constant current."""
+    base = {'viv_hull': False, 'position0': [0.0, 0.0, -1.0]}
+    flat = _profile(tmp_path, [(-3, 0.1, 0.05, 0), (0, 0.1, 0.05, 0)])
+    prof = UVMSModel(load_params(overrides={**base, 'current_model': 'profile',
+                                            'current_profile': flat}))
+    const = UVMSModel(load_params(overrides={**base, 'current': [0.1, 0.05, 0.0]}))
+    xa = prof.step_n(prof.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 4000)
+    xb = const.step_n(const.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 4000)
+    assert xb[0] > 1e-3
+    np.testing.assert_allclose(xa, xb, rtol=0.0, atol=1e-12)
+
+
+def test_links_at_another_depth_see_another_current(tmp_path):
+    """A sheared profile: the arm below the hull sees slower water and trails (§3.6)."""
+    base = {'viv_hull': False, 'position0': [0.0, 0.0, -1.0]}
+    shear = UVMSModel(load_params(overrides={**base, 'current_model': 'profile',
+                                             'current_profile': _profile(
+                                                 tmp_path, [(-3, 0.0, 0, 0), (0, 0.3, 0, 0)])}))
+    # the same water at the hull (0.2 m/s at z = -1), uniform
+    uniform = UVMSModel(load_params(overrides={**base, 'current': [0.2, 0.0, 0.0]}))
+    xs = shear.step_n(shear.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 6000)
+    xu = uniform.step_n(uniform.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 6000)
+    # in the uniform current the arm hangs in the flow it drifts with; in the shear the links
+    # (0.1 to 0.5 m deeper: 0.01 to 0.05 m/s slower) are dragged back relative to the hull
+    da = xs[L.ALPHA] - xu[L.ALPHA]
+    assert np.max(np.abs(da)) > 1e-4, da
+    assert xs[0] < xu[0], 'the slower water at the arm holds the vehicle back'

@@ -76,13 +76,15 @@ def test_loop_ramps_a_commanded_current_and_the_bag_resimulates_it(tmp_path):
     assert max(e.max_abs for e in result.errors) <= 1e-12
 
 
-@pytest.mark.parametrize('model', ['gauss_markov', 'table'])
+@pytest.mark.parametrize('model', ['gauss_markov', 'table', 'profile'])
 def test_a_node_run_in_each_current_model_resimulates_exactly(tmp_path, model):
     """The model's current rides on every period's input row; the bag re-simulates exactly."""
     (tmp_path / 'c.csv').write_text('t,U,V,W\n0,0,0,0\n0.3,0.2,0,0\n0.6,0.2,0.1,0\n')
+    (tmp_path / 'p.csv').write_text('z,U,V,W\n-2,0,0,0\n0,0.3,0.1,0\n')
     over = {'current_model': model, 'current': [0.1, 0.0, 0.0], 'current_seed': 3,
             'current_gm_sigma_speed': 0.05, 'current_gm_tau': 0.5, 'current_gm_period': 0.02,
-            'current_table': str(tmp_path / 'c.csv')}
+            'current_table': str(tmp_path / 'c.csv'), 'current_profile': str(tmp_path / 'p.csv'),
+            'position0': [0.0, 0.0, -1.0]}
     cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
                         'thread_priority': 0})
     loop = SimulationLoop(UVMSModel(load_params(overrides=over)), cfg, lambda lv, t: None)
@@ -96,7 +98,10 @@ def test_a_node_run_in_each_current_model_resimulates_exactly(tmp_path, model):
     loop.recording.close()
     bag = open_bag(tmp_path / 'bag')
     u = np.asarray(bag.applied_input['u'])
-    assert len(u) >= 30 and np.ptp(u[:, L.IU_CURRENT]) > 0.01, 'the current changed'
+    if model == 'profile':  # the kernels add P(z): the input holds the uniform part
+        assert len(u) == 1 and loop.x[0] > 1e-3
+    else:
+        assert len(u) >= 30 and np.ptp(u[:, L.IU_CURRENT]) > 0.01, 'the current changed'
     # continuous: each period's row starts where the last one ended
     ends = u[:-1, L.U_CURRENT] + loop.period * u[:-1, L.U_CURRENT_RATE]
     np.testing.assert_allclose(u[1:, L.U_CURRENT], ends, atol=1e-12)

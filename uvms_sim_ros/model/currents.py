@@ -24,12 +24,13 @@ import threading
 import numpy as np
 from uvms_sim_ros.config.yaml_io import load_yaml
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.model.kernel_layout import MAX_PROFILE_KNOTS
 from uvms_sim_ros.model.layout import NU_ACTUATOR, NU_INPUT, U_CURRENT, U_CURRENT_RATE
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.paths import config_dir
 
 __all__ = ['ConstantCurrent', 'CurrentSource', 'GaussMarkovCurrent', 'TableCurrent',
-           'current_source', 'load_current_table']
+           'current_source', 'load_current_profile', 'load_current_table']
 
 
 class CurrentSource:
@@ -180,11 +181,12 @@ class GaussMarkovCurrent(_Knots):
                                 np.full(count, self.w)))
 
 
-def load_current_table(path: str) -> np.ndarray:
+def load_current_table(path: str, key: str = 't') -> np.ndarray:
     """Read a current table: (n, 4) rows t (s), U, V, W (m/s, world ENU), t increasing.
 
     CSV with a header row naming t,U,V,W, or YAML holding a list of [t, U, V, W]; a relative
-    path is taken from msg_configs/. ConfigError names the file and what is wrong.
+    path is taken from msg_configs/. ConfigError names the file and what is wrong. ``key``
+    'z' reads a depth profile (z, U, V, W) the same way.
     """
     p = Path(path)
     if not p.is_absolute() and not p.is_file():
@@ -197,17 +199,18 @@ def load_current_table(path: str) -> np.ndarray:
         else:
             with p.open(newline='') as fh:
                 rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith('#')]
-            if rows and [c.strip() for c in rows[0]] == ['t', 'U', 'V', 'W']:
+            if rows and [c.strip() for c in rows[0]] == [key, 'U', 'V', 'W']:
                 rows = rows[1:]
         table = np.array([[float(v) for v in r] for r in rows], dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f'{p}: a current table holds rows t, U, V, W of numbers ({exc})') \
+        raise ConfigError(f'{p}: a current table holds rows {key}, U, V, W of numbers ({exc})') \
             from exc
     if table.ndim != 2 or table.shape[1] != 4 or table.shape[0] < 1:
-        raise ConfigError(f'{p}: a current table holds rows t, U, V, W; got shape '
+        raise ConfigError(f'{p}: a current table holds rows {key}, U, V, W; got shape '
                           f'{table.shape}')
     if not np.all(np.isfinite(table)) or np.any(np.diff(table[:, 0]) <= 0.0):
-        raise ConfigError(f'{p}: the times must increase and every value be finite')
+        what = 'times' if key == 't' else 'depths z'
+        raise ConfigError(f'{p}: the {what} must increase and every value be finite')
     if np.any(np.abs(table[:, 1:]) > 5.0):
         raise ConfigError(f'{p}: a current component beyond 5 m/s (the model allows 5)')
     return table
@@ -235,4 +238,13 @@ def current_source(params: UVMSParams) -> CurrentSource:
         return GaussMarkovCurrent(params)
     if params.current_model == 'table':
         return TableCurrent(load_current_table(params.current_table))
-    return ConstantCurrent(params.current)
+    return ConstantCurrent(params.current)  # 'profile': the kernels add P(z) (§3.6)
+
+
+def load_current_profile(path: str) -> np.ndarray:
+    """Read a depth profile: (n, 4) knots z (m, up), U, V, W (m/s), 1 <= n <= 8 (§3.6)."""
+    table = load_current_table(path, key='z')
+    if table.shape[0] > MAX_PROFILE_KNOTS:
+        raise ConfigError(f'current_profile {path}: {table.shape[0]} knots, at most '
+                          f'{MAX_PROFILE_KNOTS} (a fixed-size table in the kernels)')
+    return table

@@ -37,6 +37,7 @@ from uvms_sim_ros.model.kernel_layout import (
     P_K_L,
     P_LAMBDA_F,
     P_MU_S,
+    P_PROFILE,
     P_RHO,
     P_ST,
     P_V_S,
@@ -68,6 +69,28 @@ def hydrostatic(rows: np.ndarray, k0: int, k1: int, ux: float, uy: float, uz: fl
         f1 += fy
         f2 += fz
     return (n0, n1, n2, f0, f1, f2)
+
+
+@jit
+def profile_at(pf: np.ndarray, n: int, z: float) -> Vec6:
+    """Depth profile P(z) and dP/dz (world ENU, m/s and 1/s) at height z (m, up).
+
+    Linear between the n knots (z_k, U_k, V_k, W_k) of ``current_profile`` in pf (z
+    increasing), held beyond the first and the last (docs/MODEL.md §3.6).
+    """
+    o = P_PROFILE
+    if n == 1 or z <= pf[o]:
+        return (pf[o + 1], pf[o + 2], pf[o + 3], 0.0, 0.0, 0.0)
+    last = o + 4 * (n - 1)
+    if z >= pf[last]:
+        return (pf[last + 1], pf[last + 2], pf[last + 3], 0.0, 0.0, 0.0)
+    k = o
+    while pf[k + 4] < z:
+        k += 4
+    h = pf[k + 4] - pf[k]
+    f = (z - pf[k]) / h
+    du, dv, dw = pf[k + 5] - pf[k + 1], pf[k + 6] - pf[k + 2], pf[k + 7] - pf[k + 3]
+    return (pf[k + 1] + f * du, pf[k + 2] + f * dv, pf[k + 3] + f * dw, du / h, dv / h, dw / h)
 
 
 @jit

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from uvms_sim_ros.model import kernels
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.currents import load_current_profile
 from uvms_sim_ros.model.kernel_layout import (
     COUPLING_CODES,
     FULL,
@@ -27,6 +28,7 @@ from uvms_sim_ros.model.kernel_layout import (
     I_N_RED,
     INT_NAMES,
     JOINT_CODES,
+    MAX_PROFILE_KNOTS,
     N_PF,
     PF_LAYOUT,
     PF_OFFSET,
@@ -244,6 +246,10 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     hsl3 = _link_hydrostatics(p)
     hsl = np.ascontiguousarray(hsl3.reshape(4, 4))
     E = reduction_matrix(p)  # the kernels write its structure out (rhs_into); they take n_red
+    profile = (load_current_profile(p.current_profile) if p.current_model == 'profile'
+               else np.zeros((0, 4)))
+    knots = np.zeros((MAX_PROFILE_KNOTS, 4))
+    knots[:len(profile)] = profile
     ints = {
         'coupling': COUPLING_CODES[p.coupling], 'joint': JOINT_CODES[p.joint],
         'rotor_full': int(p.rotor == 'full'), 'gear_paper': int(p.gear == 'paper'),
@@ -251,12 +257,13 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
         'viv_hull': int(p.viv_hull), 'viv_links': int(p.viv_links),
         'viv_paper': int(p.viv_formula == 'paper'), 'friction': int(p.friction),
         'bw_abs': int(p.bw_variant == 'paper_abs'), 'n_red': E.shape[1],
-        'e_identity': int(E.shape[1] == 10)}
+        'e_identity': int(E.shape[1] == 10), 'profile_n': len(profile)}
     iw = np.array([ints[n] for n in INT_NAMES], dtype=np.int64)
     values = dict(p.to_dict())
     values.update(alpha1_0=p.alpha0[0], theta_0=p.euler0[1],
                   J_spong=p.J_a if p.rotor == 'spong' else (0.0, 0.0),
-                  fluid_accel=tuple(fluid_accel_moments(p).ravel().tolist()))
+                  fluid_accel=tuple(fluid_accel_moments(p).ravel().tolist()),
+                  profile=tuple(knots.ravel().tolist()))
     pf = np.zeros(N_PF)
     for name, n in PF_LAYOUT:
         pf[PF_OFFSET[name]:PF_OFFSET[name] + n] = values[name]

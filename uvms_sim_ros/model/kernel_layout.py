@@ -30,17 +30,21 @@ IA, IB = 0, 1
 
 # ---- integer switches: index into ``iw`` -------------------------------------------------
 INT_NAMES = ('coupling', 'joint', 'rotor_full', 'gear_paper', 'hydro', 'drag', 'viv_hull',
-             'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity')
+             'viv_links', 'viv_paper', 'friction', 'bw_abs', 'n_red', 'e_identity', 'profile_n')
 (I_COUPLING, I_JOINT, I_ROTOR_FULL, I_GEAR_PAPER, I_HYDRO, I_DRAG, I_VIV_HULL, I_VIV_LINKS,
- I_VIV_PAPER, I_FRICTION, I_BW_ABS, I_N_RED, I_E_IDENTITY) = range(len(INT_NAMES))
+ I_VIV_PAPER, I_FRICTION, I_BW_ABS, I_N_RED, I_E_IDENTITY, I_PROFILE_N) = range(len(INT_NAMES))
+#: most knots of a depth profile (docs/MODEL.md §3.6): a fixed-size table in ``pf``
+MAX_PROFILE_KNOTS = 8
 N_IW = len(INT_NAMES)
 
 # ---- float parameters: offsets into ``pf`` ----------------------------------------------
 #: derived numbers after the parameters: (name, length); alpha1(0) and theta(0) of the km
 #: spring, the Spong rotor inertias (J_a, or zeros with 'full' rotors); per body (hull, link
 #: 1, link 2) the displaced minus the rigid mass and first moment, (dm, dh_x, dh_y, dh_z) in
-#: kg and kg m, body coordinates, of the fluid-acceleration force (docs/MODEL.md §3.4)
-DERIVED = (('alpha1_0', 1), ('theta_0', 1), ('J_spong', 2), ('fluid_accel', 12))
+#: kg and kg m, body coordinates, of the fluid-acceleration force (docs/MODEL.md §3.4); the
+#: depth-profile knots (z, U, V, W) x 8 (docs/MODEL.md §3.6)
+DERIVED = (('alpha1_0', 1), ('theta_0', 1), ('J_spong', 2), ('fluid_accel', 12),
+           ('profile', 4 * 8))
 #: (name, length) of every entry of ``pf``, in order
 PF_LAYOUT = tuple((s.name, 1 if s.kind == 'float' else s.length) for s in PARAM_SCHEMA
                   if s.kind in ('float', 'float_array')) + DERIVED
@@ -91,3 +95,4 @@ P_C_ALPHA = PF_OFFSET['c_alpha']
 P_C_BETA = PF_OFFSET['c_beta']
 P_J_SPONG = PF_OFFSET['J_spong']
 P_FLUID_ACCEL = PF_OFFSET['fluid_accel']
+P_PROFILE = PF_OFFSET['profile']

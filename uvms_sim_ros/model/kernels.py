@@ -48,6 +48,7 @@ from uvms_sim_ros.model.forces import (
     friction_torque,
     hydrostatic,
     joint_torque,
+    profile_at,
 )
 from uvms_sim_ros.model.jit import drop_stale_cache, INDEX, jit
 from uvms_sim_ros.model.kernel_layout import (
@@ -61,6 +62,7 @@ from uvms_sim_ros.model.kernel_layout import (
     I_HYDRO,
     I_JOINT,
     I_N_RED,
+    I_PROFILE_N,
     I_ROTOR_FULL,
     I_VIV_HULL,
     I_VIV_LINKS,
@@ -199,11 +201,26 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
                   us[iu, IU_CURRENT_RATE + 2])
     accel = ax != 0.0 or ay != 0.0 or az != 0.0
     abx = aby = abz = 0.0
+    n_prof = iw[I_PROFILE_N]
+    prof = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    if n_prof > 0:
+        # depth profile (docs/MODEL.md §3.6): the water at the hull is c(t) + P(z); along the
+        # hull's path it changes at dc/dt + P'(z) dz/dt
+        prof = profile_at(pf, n_prof, x[X_POS + 2])
+        zdot = R20 * x[X_NU] + R21 * x[X_NU + 1] + R22 * x[X_NU + 2]
+        ax += prof[3] * zdot
+        ay += prof[4] * zdot
+        az += prof[5] * zdot
+        accel = True
     if accel:
         # the current is piecewise linear in time: c(t) = c + a (t - tr), dc/dt = a (world)
-        cx = us[iu, IU_CURRENT] + ax * (t - tr)
-        cy = us[iu, IU_CURRENT + 1] + ay * (t - tr)
-        cz = us[iu, IU_CURRENT + 2] + az * (t - tr)
+        cx = us[iu, IU_CURRENT] + us[iu, IU_CURRENT_RATE] * (t - tr)
+        cy = us[iu, IU_CURRENT + 1] + us[iu, IU_CURRENT_RATE + 1] * (t - tr)
+        cz = us[iu, IU_CURRENT + 2] + us[iu, IU_CURRENT_RATE + 2] * (t - tr)
+        if n_prof > 0:
+            cx += prof[0]
+            cy += prof[1]
+            cz += prof[2]
         vcx = R00 * cx + R10 * cy + R20 * cz
         vcy = R01 * cx + R11 * cy + R21 * cz
         vcz = R02 * cx + R12 * cy + R22 * cz
@@ -282,9 +299,29 @@ def rhs_into(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray, 
                 F1 = sub(F1, mv(inert, _IA, _LINK1, (0.0, 0.0, 0.0, a1x, a1y, a1z)))
                 F2 = sub(F2, mv(inert, _IA, _LINK2, (0.0, 0.0, 0.0, a2x, a2y, a2z)))
     if hydro:
-        w1, rate1 = cylinder(pf, iw, V1, 0.0, pf[P_L_LINK], pf[P_D_LINK], iw[I_VIV_LINKS],
+        V1w, V2w = V1, V2
+        if n_prof > 0 and not decoupled:
+            # the links' own water: P at each link's centre minus P at the hull, in drag,
+            # damping and VIV only (docs/MODEL.md §3.6)
+            l1, l2 = pf[P_L_LINK], pf[P_L_LINK + 1]
+            c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2
+            for n in range(2):
+                px = r1[0] + (0.5 * l1 * c1 if n == 0 else l1 * c1 + 0.5 * l2 * c12)
+                pz = r1[2] - (0.5 * l1 * s1 if n == 0 else l1 * s1 + 0.5 * l2 * s12)
+                pn = profile_at(pf, n_prof, x[X_POS + 2] + R20 * px + R21 * r1[1] + R22 * pz)
+                dx, dy, dz = pn[0] - prof[0], pn[1] - prof[1], pn[2] - prof[2]
+                hx = R00 * dx + R10 * dy + R20 * dz
+                hy = R01 * dx + R11 * dy + R21 * dz
+                hz = R02 * dx + R12 * dy + R22 * dz
+                lx, ly, lz = c1 * hx - s1 * hz, hy, s1 * hx + c1 * hz
+                if n == 0:
+                    V1w = (V1[0], V1[1], V1[2], V1[3] - lx, V1[4] - ly, V1[5] - lz)
+                else:
+                    lx, lz = c2 * lx - s2 * lz, s2 * lx + c2 * lz
+                    V2w = (V2[0], V2[1], V2[2], V2[3] - lx, V2[4] - ly, V2[5] - lz)
+        w1, rate1 = cylinder(pf, iw, V1w, 0.0, pf[P_L_LINK], pf[P_D_LINK], iw[I_VIV_LINKS],
                              x[X_PHASE + 1], t)
-        w2, rate2 = cylinder(pf, iw, V2, 0.0, pf[P_L_LINK + 1], pf[P_D_LINK + 1],
+        w2, rate2 = cylinder(pf, iw, V2w, 0.0, pf[P_L_LINK + 1], pf[P_D_LINK + 1],
                              iw[I_VIV_LINKS], x[X_PHASE + 2], t)
         F1 = sub(F1, w1)
         F2 = sub(F2, w2)

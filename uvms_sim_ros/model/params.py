@@ -87,9 +87,10 @@ PARAM_SCHEMA: tuple[ParamSpec, ...] = (
     _f('g', 'm/s^2', 'gravitational acceleration [R]', 0.0, 20.0),
     _a('current', 3, 'm/s', 'constant sea current (U, V, W) in the world frame (ENU) [P]; '
        'the mean of the gauss_markov model', -5.0, 5.0, live=True),
-    _s('current_model', ('constant', 'gauss_markov', 'table'),
+    _s('current_model', ('constant', 'gauss_markov', 'table', 'profile'),
        "the current (docs/MODEL.md §3.5): 'constant' the current parameter, 'gauss_markov' "
-       "seeded first-order processes on speed and direction, 'table' current_table"),
+       "seeded first-order processes on speed and direction, 'table' current_table, "
+       "'profile' the current parameter plus current_profile by depth (§3.6)"),
     ParamSpec('current_seed', 'int', '1', 'seed of the gauss_markov current', 0, 2**31 - 1),
     _f('current_gm_sigma_speed', 'm/s', 'gauss_markov: stationary sigma of the speed',
        0.0, 5.0),
@@ -107,6 +108,10 @@ PARAM_SCHEMA: tuple[ParamSpec, ...] = (
               'table: CSV (header t,U,V,W) or YAML ([[t, U, V, W], ...]) file of the current '
               '(s, m/s world ENU), interpolated linearly, held beyond its ends; a relative '
               'path is taken from msg_configs/'),
+    ParamSpec('current_profile', 'str', '',
+              'profile: CSV (header z,U,V,W) or YAML ([[z, U, V, W], ...]) file of up to 8 '
+              'knots, z the world height (m, up; negative below the surface), U V W (m/s, '
+              'world ENU) added to the current at that depth (docs/MODEL.md §3.6)'),
     # --- hull [P Table I] ---
     _f('m_v', 'kg', 'vehicle mass', 0.0, 1.0e5, low_open=True),
     _f('l_v', 'm', 'hull length (cylinder along i_v)', 0.0, 100.0, low_open=True),
@@ -212,6 +217,7 @@ class UVMSParams:
     current_gm_speed_limits: tuple[float, ...]
     current_gm_direction_limits: tuple[float, ...]
     current_table: str
+    current_profile: str
     m_v: float
     l_v: float
     d_v: float
@@ -270,6 +276,9 @@ class UVMSParams:
             lo, hi = getattr(self, name)
             if lo > hi:
                 raise ConfigError(f"parameter '{name}' = ({lo:g}, {hi:g}): expected min <= max")
+        if self.current_model == 'profile' and not self.current_profile:
+            raise ConfigError("parameter 'current_model' = 'profile' needs 'current_profile', "
+                              'the file of the depth profile (z, U, V, W)')
         if self.current_model == 'table' and not self.current_table:
             raise ConfigError("parameter 'current_model' = 'table' needs 'current_table', the "
                               'file of the current (t, U, V, W)')
