@@ -211,7 +211,9 @@ def test_table_current_interpolates_a_csv_and_a_yaml_file(tmp_path):
         current_source(load_params(overrides={'current_model': 'table',
                                               'current_table': str(tmp_path / 'bad.csv')}))
     with pytest.raises(ConfigError, match="needs 'current_table'"):
-        load_params(overrides={'current_model': 'table'})
+        UVMSModel(load_params(overrides={'current_model': 'table'}))
+    with pytest.raises(ConfigError, match="needs 'current_profile'"):
+        UVMSModel(load_params(overrides={'current_model': 'profile'}))
 
 
 def _profile(tmp_path, rows):

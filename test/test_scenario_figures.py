@@ -21,6 +21,7 @@ DURATIONS = {
     'fig8a': 60.0, 'fig8b': 30.0, 'fig8c': 30.0, 'fig8d': 60.0, 'fig8e': 60.0, 'fig8f': 30.0,
     'fig9': 20.0, 'fig10': 30.0, 'fig11': 30.0, 'fig12': 30.0,
     'fig13a': 30.0, 'fig13b': 30.0, 'fig13c': 30.0,
+    'currents': 40.0,
 }
 
 

@@ -56,19 +56,20 @@ def test_good_scenario_merges_variants():
     assert isinstance(soft.inputs['tau_beta2'], Step)
     assert 'tau_beta2' not in rigid.inputs
     profiles = rigid.input_profiles()
-    assert len(profiles) == 11 and profiles[0].value(3.0) == 0.0
+    assert len(profiles) == 11 and profiles[0].value(3.0) == 0.0  # the current's rate: derived
     assert sc.checks[0].name == 'deviation_order'
 
 
 def test_every_figure_is_a_shipped_scenario():
     names = available()
-    figures = sorted(load_scenario(n).figure for n in names)
-    assert figures == sorted(FIGURES)
+    extra = {'currents'}  # scenarios of the product beyond the paper's figures
+    figures = sorted(load_scenario(n).figure for n in names if n not in extra)
+    assert figures == sorted(FIGURES) and extra <= set(names)
     for n in names:
         sc = load_scenario(n)
         assert sc.checks, f'{n} has no check'
         assert sc.claim and sc.title
-        assert sc.preset == 'paper'
+        assert sc.preset == 'paper' or n in extra
 
 
 def test_unknown_top_key_names_key_and_line():

@@ -188,6 +188,10 @@ def load_current_table(path: str, key: str = 't') -> np.ndarray:
     path is taken from msg_configs/. ConfigError names the file and what is wrong. ``key``
     'z' reads a depth profile (z, U, V, W) the same way.
     """
+    if not path:
+        name, model = ('current_table', 'table') if key == 't' else ('current_profile', 'profile')
+        raise ConfigError(f"parameter 'current_model' = '{model}' needs '{name}', the file of "
+                          f'the current ({key}, U, V, W)')
     p = Path(path)
     if not p.is_absolute() and not p.is_file():
         p = config_dir() / p

@@ -276,12 +276,6 @@ class UVMSParams:
             lo, hi = getattr(self, name)
             if lo > hi:
                 raise ConfigError(f"parameter '{name}' = ({lo:g}, {hi:g}): expected min <= max")
-        if self.current_model == 'profile' and not self.current_profile:
-            raise ConfigError("parameter 'current_model' = 'profile' needs 'current_profile', "
-                              'the file of the depth profile (z, U, V, W)')
-        if self.current_model == 'table' and not self.current_table:
-            raise ConfigError("parameter 'current_model' = 'table' needs 'current_table', the "
-                              'file of the current (t, U, V, W)')
         for n in range(2):
             if self.l_c[n] > self.l_link[n]:
                 raise ConfigError(

@@ -12,6 +12,7 @@ from uvms_sim_ros.config.yaml_io import load_yaml, loads_yaml
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params
 from uvms_sim_ros.paths import config_dir
+from uvms_sim_ros.scenario import current_checks  # noqa: F401 - registers its checks
 from uvms_sim_ros.scenario.checks import CHECKS
 from uvms_sim_ros.scenario.schema import INPUT_CHANNELS, Scenario, scenario_from_mapping
 
