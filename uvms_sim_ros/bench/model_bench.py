@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 import uvms_sim_ros
+from uvms_sim_ros.bench.current_bench import current_lines, run_currents
 from uvms_sim_ros.bench.mujoco_standin import apply_inputs, make_standin, mujoco_version
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import kernels, load_params, UVMSModel
@@ -597,6 +598,8 @@ def main(argv: list[str] | None = None) -> int:
         'excludes their cache and memory traffic).',
     ]
     lines += _speed_lines(speed, args.control_period)
+    lines += current_lines(run_currents(INPUTS, list(CURRENT), repeats=min(sizes.repeats, 11),
+                                        steps=200 if args.quick else 2000))
     if startup is not None:
         lines += _startup_lines(startup)
     lines.append(f'\n(benchmark took {time.perf_counter() - t0:.0f} s)')
