@@ -77,15 +77,14 @@ def run_currents(inputs: np.ndarray, current: list, repeats: int = 11,
                     raise RuntimeError('rk4_n failed in the current benchmark')
 
             act = np.ascontiguousarray(inputs[:L.NU_ACTUATOR])
-            periods = steps // period_steps
 
-            def api(model=model, x0=x0, act=act, dt=dt) -> None:
+            def api(model=model, x0=x0, act=act, dt=dt, periods=steps // period_steps) -> None:
                 x = x0
                 for k in range(periods):
                     x = model.step_n(x, act, k * period_steps * dt, dt, period_steps)
 
             out[label] = (_time(inkernel, steps, repeats),
-                          _time(api, periods * period_steps, repeats))
+                          _time(api, steps // period_steps * period_steps, repeats))
     return out
 
 
