@@ -89,7 +89,7 @@ def test_neutral_body_released_at_rest_moves_with_an_accelerating_current():
 
 
 def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic():
-    """Regression: six modes in a constant current, bit for bit as before the rate columns."""
+    """Regression: six modes in a constant current give the results of before the rate columns."""
     out = []
     for over in ({}, {'coupling': 'none'}, {'coupling': 'fixed_base'}, {'joint': 'rigid'},
                  {'rotor': 'full'}, {'coupling': 'km', 'k_m': 0.01}):
@@ -102,10 +102,13 @@ def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic
         x = model.step_seq(x, us, 2.0)
         out += [x, model.output_row(3.0, x, u), model.rhs(3.0, x, u)]
     # computed before the rate columns existed, with freshly compiled kernels and with kernels
-    # loaded from numba's disk cache (which differ from each other at 1e-14: a numba trait)
+    # loaded from numba's disk cache. Like for like (fresh against fresh, cached against
+    # cached) the results are equal bit for bit; but numba's compiled and cached code, and
+    # code compiled in different orders, differ at 1e-14 (contracted multiply-adds), so the
+    # suite, whose cache state it does not control, holds them to 1e-12
     refs = np.load(Path(__file__).parent / 'resources' / 'constant_current_states.npy')
     got = np.concatenate(out)
-    assert any(np.array_equal(got, ref) for ref in refs), np.abs(refs - got).max()
+    assert min(float(np.abs(ref - got).max()) for ref in refs) <= 1e-12
 
 
 def test_water_frame_energy_budget_closes_in_an_accelerating_current():
