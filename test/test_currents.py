@@ -253,3 +253,18 @@ def test_links_at_another_depth_see_another_current(tmp_path):
     da = xs[L.ALPHA] - xu[L.ALPHA]
     assert np.max(np.abs(da)) > 1e-4, da
     assert xs[0] < xu[0], 'the slower water at the arm holds the vehicle back'
+
+
+def test_fixed_base_arm_is_pushed_along_an_accelerating_current():
+    """Fixed base: the accelerating water pushes the hanging arm downstream (eq 3.7's term)."""
+    over = {'coupling': 'fixed_base', 'quadratic_drag': False, 'viv_links': False,
+            'l_c': [0.1, 0.1]}
+    model = UVMSModel(load_params(overrides=over))
+    n = 400
+    x = model.step_seq(model.initial_state(), _ramp_rows(model, 0.5, n, 1.0), 0.0)
+    assert x[L.X_ALPHA] < model.params.alpha0[0] - 1e-5, 'link 1 swings towards +x'
+    # without the water's acceleration (a staircase of held currents, no drag) nothing moves
+    stairs = _ramp_rows(model, 0.5, n, 1.0)
+    stairs[:, L.U_CURRENT_RATE] = 0.0
+    still = model.step_seq(model.initial_state(), stairs, 0.0)
+    assert abs(still[L.X_ALPHA] - model.params.alpha0[0]) < 1e-12

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from uvms_sim_ros.bag import open_bag
 from uvms_sim_ros.bag.resim import resimulate
+from uvms_sim_ros.errors import BagError
 from uvms_sim_ros.model import INPUT_NAMES, load_params, UVMSModel
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.sim.config import load_node_defaults, NodeConfig
@@ -107,3 +108,25 @@ def test_a_node_run_in_each_current_model_resimulates_exactly(tmp_path, model):
     np.testing.assert_allclose(u[1:, L.U_CURRENT], ends, atol=1e-12)
     result = resimulate(bag)
     assert max(e.max_abs for e in result.errors) <= 1e-12
+
+
+def test_resim_of_a_table_run_without_its_file_is_a_clear_bag_error(tmp_path):
+    """The bag keeps the table's path, not the table: without the file, a BagError names it."""
+    table = tmp_path / 'c.csv'
+    table.write_text('t,U,V,W\n0,0,0,0\n1,0.2,0,0\n')
+    cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
+                        'thread_priority': 0})
+    model = UVMSModel(load_params(overrides={'current_model': 'table',
+                                             'current_table': str(table)}))
+    loop = SimulationLoop(model, cfg, lambda lv, t: None)
+    info = NodeRecording.run_info(model.params.to_dict(), loop.x0, loop.dt, loop.n_steps, '/',
+                                  cfg.to_dict(), 'uvms_sim')
+    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info,
+                                   lambda lv, t: None)
+    with loop.sim_lock:
+        for _ in range(5):
+            loop.tick()
+    loop.recording.close()
+    table.unlink()
+    with pytest.raises(BagError, match='c.csv.*file not found'):
+        resimulate(open_bag(tmp_path / 'bag'))

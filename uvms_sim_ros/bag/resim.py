@@ -129,10 +129,11 @@ def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, 
         params = UVMSParams(**values)
         if overrides:
             params = params.replace(**overrides)
+        model = UVMSModel(params)  # a current_table / current_profile file must exist
     except (ConfigError, TypeError) as exc:
         raise BagError(f'{bag.path}: run_info parameters do not build the model: {exc}',
                        path=bag.path) from exc
-    return UVMSModel(params), params, missing
+    return model, params, missing
 
 
 def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> ResimResult:
