@@ -169,7 +169,8 @@ class UVMSSimNode(Node):
         self.create_service(Trigger, '~/step', self._srv_step)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
-        self.get_logger().info(
+        # logged by start(), once x(0) is published and recorded: "ready" means a run exists
+        self._ready_text = (
             f'UVMS simulation ready: dt = {loop.dt * 1e3:g} ms, control period '
             f'{loop.period * 1e3:g} ms ({loop.n_steps} steps), real_time_factor {loop.rtf:g}, '
             f'coupling {self.params.coupling}, joint {self.params.joint}'
@@ -191,6 +192,7 @@ class UVMSSimNode(Node):
                         message_class(msgtype), topic,
                         latched_qos if topic in latched else qos)
         self.loop.start()
+        self.get_logger().info(self._ready_text)
 
     def stop(self) -> None:
         """Stop the loop and finalize the bag (idempotent)."""
