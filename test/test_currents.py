@@ -89,7 +89,7 @@ def test_neutral_body_released_at_rest_moves_with_an_accelerating_current():
 
 
 def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic():
-    """Regression: six modes in a constant current, bit for bit as before the rate columns."""
+    """Regression: six modes in a constant current give the results of before the rate columns."""
     out = []
     for over in ({}, {'coupling': 'none'}, {'coupling': 'fixed_base'}, {'joint': 'rigid'},
                  {'rotor': 'full'}, {'coupling': 'km', 'k_m': 0.01}):
@@ -102,10 +102,13 @@ def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic
         x = model.step_seq(x, us, 2.0)
         out += [x, model.output_row(3.0, x, u), model.rhs(3.0, x, u)]
     # computed before the rate columns existed, with freshly compiled kernels and with kernels
-    # loaded from numba's disk cache (which differ from each other at 1e-14: a numba trait)
+    # loaded from numba's disk cache. Like for like (fresh against fresh, cached against
+    # cached) the results are equal bit for bit; but numba's compiled and cached code, and
+    # code compiled in different orders, differ at 1e-14 (contracted multiply-adds), so the
+    # suite, whose cache state it does not control, holds them to 1e-12
     refs = np.load(Path(__file__).parent / 'resources' / 'constant_current_states.npy')
     got = np.concatenate(out)
-    assert any(np.array_equal(got, ref) for ref in refs), np.abs(refs - got).max()
+    assert min(float(np.abs(ref - got).max()) for ref in refs) <= 1e-12
 
 
 def test_water_frame_energy_budget_closes_in_an_accelerating_current():
@@ -211,4 +214,57 @@ def test_table_current_interpolates_a_csv_and_a_yaml_file(tmp_path):
         current_source(load_params(overrides={'current_model': 'table',
                                               'current_table': str(tmp_path / 'bad.csv')}))
     with pytest.raises(ConfigError, match="needs 'current_table'"):
-        load_params(overrides={'current_model': 'table'})
+        UVMSModel(load_params(overrides={'current_model': 'table'}))
+    with pytest.raises(ConfigError, match="needs 'current_profile'"):
+        UVMSModel(load_params(overrides={'current_model': 'profile'}))
+
+
+def _profile(tmp_path, rows):
+    path = tmp_path / 'profile.csv'
+    path.write_text('z,U,V,W\n' + ''.join(f'{z},{u},{v},{w}\n' for z, u, v, w in rows))
+    return str(path)
+
+
+def test_a_uniform_profile_is_the_constant_current(tmp_path):
+    """Depth profile (§3.6) with one value everywhere: the physics of that constant current."""
+    base = {'viv_hull': False, 'position0': [0.0, 0.0, -1.0]}
+    flat = _profile(tmp_path, [(-3, 0.1, 0.05, 0), (0, 0.1, 0.05, 0)])
+    prof = UVMSModel(load_params(overrides={**base, 'current_model': 'profile',
+                                            'current_profile': flat}))
+    const = UVMSModel(load_params(overrides={**base, 'current': [0.1, 0.05, 0.0]}))
+    xa = prof.step_n(prof.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 4000)
+    xb = const.step_n(const.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 4000)
+    assert xb[0] > 1e-3
+    np.testing.assert_allclose(xa, xb, rtol=0.0, atol=1e-12)
+
+
+def test_links_at_another_depth_see_another_current(tmp_path):
+    """A sheared profile: the arm below the hull sees slower water and trails (§3.6)."""
+    base = {'viv_hull': False, 'position0': [0.0, 0.0, -1.0]}
+    shear = UVMSModel(load_params(overrides={**base, 'current_model': 'profile',
+                                             'current_profile': _profile(
+                                                 tmp_path, [(-3, 0.0, 0, 0), (0, 0.3, 0, 0)])}))
+    # the same water at the hull (0.2 m/s at z = -1), uniform
+    uniform = UVMSModel(load_params(overrides={**base, 'current': [0.2, 0.0, 0.0]}))
+    xs = shear.step_n(shear.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 6000)
+    xu = uniform.step_n(uniform.initial_state(), np.zeros(L.NU_ACTUATOR), 0.0, None, 6000)
+    # in the uniform current the arm hangs in the flow it drifts with; in the shear the links
+    # (0.1 to 0.5 m deeper: 0.01 to 0.05 m/s slower) are dragged back relative to the hull
+    da = xs[L.ALPHA] - xu[L.ALPHA]
+    assert np.max(np.abs(da)) > 1e-4, da
+    assert xs[0] < xu[0], 'the slower water at the arm holds the vehicle back'
+
+
+def test_fixed_base_arm_is_pushed_along_an_accelerating_current():
+    """Fixed base: the accelerating water pushes the hanging arm downstream (eq 3.7's term)."""
+    over = {'coupling': 'fixed_base', 'quadratic_drag': False, 'viv_links': False,
+            'l_c': [0.1, 0.1]}
+    model = UVMSModel(load_params(overrides=over))
+    n = 400
+    x = model.step_seq(model.initial_state(), _ramp_rows(model, 0.5, n, 1.0), 0.0)
+    assert x[L.X_ALPHA] < model.params.alpha0[0] - 1e-5, 'link 1 swings towards +x'
+    # without the water's acceleration (a staircase of held currents, no drag) nothing moves
+    stairs = _ramp_rows(model, 0.5, n, 1.0)
+    stairs[:, L.U_CURRENT_RATE] = 0.0
+    still = model.step_seq(model.initial_state(), stairs, 0.0)
+    assert abs(still[L.X_ALPHA] - model.params.alpha0[0]) < 1e-12
