@@ -307,3 +307,23 @@ def test_a_sweep_stopped_by_ctrl_c_resumes_where_it_stopped(tmp_path):
     assert sorted(ran + sorted(before)) == list(range(12)), 'no finished run was done again'
     fresh = cli.run_sweep(load_sweep(spec), tmp_path / 'fresh', plot=False)
     assert res.table.read_bytes() == fresh.table.read_bytes()
+
+
+def test_checks_true_adds_every_check_of_the_scenario_as_columns(tmp_path):
+    spec = _spec(tmp_path, """\
+        scenario: fig8a
+        duration: 2.0
+        checks: true
+        sweep:
+          list:
+            - {inputs.f_u: 1.0}
+            - {inputs.f_u: 2.0}
+        """)
+    res = cli.run_sweep(load_sweep(spec), tmp_path / 'o', plot=False)
+    header, *rows = _table(res.table)
+    columns = header.split(',')
+    assert 'check3.terminal_speed.passed' in columns
+    assert 'check3.terminal_speed.terminal_speed' in columns
+    speed = columns.index('check3.terminal_speed.u_end[base]')
+    u_end = [float(r.split(',')[speed]) for r in rows]
+    assert u_end[1] > 1.5 * u_end[0] > 0.0, 'twice the force, faster after 2 s'
