@@ -183,6 +183,7 @@ def test_an_edited_spec_does_not_mix_with_an_old_table(tmp_path):
     (('stat: max_abs', 'stat: maxabs'), r"spec.yaml:12: metrics\[1\].stat = 'maxabs'"),
     (('scenario: fig5a', 'scenario: fig55'), r"spec.yaml:2: scenario: scenario 'fig55' not"),
     (('apply_to: [c_j=0.2]', 'apply_to: [c_j=0.3]'), r"spec.yaml:4: apply_to: 'c_j=0.3'"),
+    (('name: grid_test', 'name: grid test'), r"spec.yaml:1: name = 'grid test': expected"),
 ])
 def test_a_bad_spec_names_the_key_and_file_line(tmp_path, change, message):
     path = _spec(tmp_path, GRID.replace(*change))

@@ -55,6 +55,7 @@ PARAM_NAMES = tuple(s.name for s in PARAM_SCHEMA)
 #: scenario ``initial`` blocks backed by a model parameter (the base of a relative sample)
 _INITIAL_PARAMS = {'position': 'position0', 'euler': 'euler0', 'alpha': 'alpha0',
                    'viv_phase': 'viv_phase0'}
+_NAME_RE = re.compile(r'^[A-Za-z0-9_.=+-]+$')
 #: the source name of a run's generated scenario text while it is validated
 _RUN_SOURCE = '<sweep run>'
 _KEY_RE = re.compile(r'^(?:(initial|inputs)\.)?([A-Za-z_][A-Za-z0-9_]*)'
@@ -600,6 +601,9 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
     keep = [v for v in vnames if v in needed]
     apply_to = apply_to or keep
     name = str(raw.get('name', p.stem))
+    if not _NAME_RE.match(name):
+        raise ConfigError(f'{_at(raw, "name", source)}name = {name!r}: expected letters, digits '
+                          'and _ . = + - (it names the output directory)')
     mode, axes, runs, relative = plan_runs(raw['sweep'], source, seed)
     plots = _plots(raw.get('plots'), source, [m.name for m in metrics], [a.key for a in axes])
     texts = []
