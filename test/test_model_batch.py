@@ -135,3 +135,17 @@ def test_bad_arguments_are_rejected_by_name():
             batch.step_n(x, np.zeros(L.NU_INPUT), 0.0, dt=-1.0)
     with pytest.raises(ValueError, match='at least one system'):
         stack_kernel_args([])
+
+
+def test_the_error_of_a_failed_system_is_the_one_the_single_model_raises():
+    p = load_params()
+    u = np.zeros((2, L.NU_INPUT))
+    u[1, 6] = 1e12
+    with BatchModel([p, p], threads=1) as batch:
+        x, status = batch.step_n(batch.initial_states(), u, 0.0, n=2000)
+    assert status.error(0, x) is None
+    with pytest.raises(DivergenceError) as info:
+        UVMSModel(p).step_n(UVMSModel(p).initial_state(), u[1], 0.0, n=2000)
+    err = status.error(1, x)
+    assert isinstance(err, DivergenceError) and str(err) == str(info.value)
+    assert (err.state_name, err.time) == (info.value.state_name, info.value.time)

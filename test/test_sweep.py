@@ -244,6 +244,15 @@ def _listening_hosts():
     return hosts
 
 
+@pytest.mark.parametrize('text', [GRID, RANDOM], ids=['grid with divergence', 'random'])
+def test_the_batch_kernel_gives_the_same_table(tmp_path, text):
+    spec = load_sweep(_spec(tmp_path, text))
+    serial = cli.run_sweep(spec, tmp_path / 's', plot=False, jobs=1)
+    batched = cli.run_sweep(spec, tmp_path / 'b', plot=False, jobs=2, batch=True)
+    assert batched.ran == len(spec.runs)
+    assert serial.table.read_bytes() == batched.table.read_bytes()
+
+
 def test_a_dask_cluster_gives_the_same_table(tmp_path):
     distributed = pytest.importorskip('distributed')
     spec = load_sweep(_spec(tmp_path, RANDOM))

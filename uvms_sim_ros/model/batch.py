@@ -37,6 +37,7 @@ import os
 from typing import NamedTuple
 
 import numpy as np
+from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.jit import drop_stale_cache, jit
@@ -140,6 +141,23 @@ class BatchStatus(NamedTuple):
     def ok(self) -> np.ndarray:
         """Return a (B,) bool mask of the systems that have not failed."""
         return self.status == OK
+
+    def error(self, k: int, x: np.ndarray) -> Exception | None:
+        """Return the exception ``UVMSModel.step_n`` raises for system k's failure, or None.
+
+        x: the (B, NX) states the failing call returned (the bad value is read from them).
+        """
+        st = int(self.status[k])
+        t = float(self.time[k])
+        if st == OK:
+            return None
+        if st == 1:
+            idx = int(self.state_index[k])
+            return DivergenceError(state_name=L.STATE_NAMES[idx], time=t, value=float(x[k, idx]))
+        if st == 2:
+            return DivergenceError(state_name='M(alpha)', time=t,
+                                   message=f'mass matrix not positive definite at t = {t:g} s')
+        return RuntimeError('a model kernel refused its arrays (wrong size): a bug')
 
     def describe(self, k: int) -> str:
         """Return what went wrong with system k in words ('' if nothing did)."""

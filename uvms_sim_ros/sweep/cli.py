@@ -21,6 +21,7 @@ import sys
 import time
 
 from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.sweep.batched import run_batched
 from uvms_sim_ros.sweep.execute import execute, SweepTable, tasks_of
 from uvms_sim_ros.sweep.plots import plot_all
 from uvms_sim_ros.sweep.spec import load_sweep, SweepSpec
@@ -95,8 +96,11 @@ def _write_parquet(table: SweepTable) -> Path | None:
 
 def run_sweep(spec: SweepSpec, out: Path, *, jobs: int = 1, scheduler: str | None = None,
               restart: bool = False, plot: bool = True, on_row: Callable | None = None,
-              stream=None, connect_timeout: float = 30.0) -> SweepOutcome:
+              stream=None, connect_timeout: float = 30.0, batch: bool = False) -> SweepOutcome:
     """Run the runs of ``spec`` missing from ``out``'s table; return the outcome.
+
+    ``batch``: step the runs together with the batch kernel in this process, ``jobs`` threads
+    (:mod:`uvms_sim_ros.sweep.batched`), instead of one run per worker.
 
     ``on_row(row)`` is called after each run is in the table (a KeyboardInterrupt raised there
     or anywhere stops the sweep with the finished runs kept).
@@ -107,8 +111,9 @@ def run_sweep(spec: SweepSpec, out: Path, *, jobs: int = 1, scheduler: str | Non
     progress = Progress(len(spec.runs), resumed, stream)
     ran = 0
     try:
-        for row in execute(tasks, jobs=jobs, scheduler=scheduler,
-                           connect_timeout=connect_timeout):
+        rows = (run_batched(tasks, threads=jobs) if batch else
+                execute(tasks, jobs=jobs, scheduler=scheduler, connect_timeout=connect_timeout))
+        for row in rows:
             table.append(row)
             ran += 1
             progress.update(row)
@@ -141,6 +146,9 @@ def _parser() -> argparse.ArgumentParser:
                     help='local worker processes (default: the usable cores; 1 = this process)')
     ap.add_argument('--scheduler', default=None, metavar='ADDRESS',
                     help='run on the Dask distributed scheduler at ADDRESS (tcp://host:8786)')
+    ap.add_argument('--batch', action='store_true',
+                    help='step the runs together with the batch kernel in this process (--jobs '
+                         'threads) instead of a process pool')
     ap.add_argument('--connect-timeout', type=float, default=30.0, metavar='S',
                     help='seconds to wait for the --scheduler to answer (30)')
     ap.add_argument('--duration', type=float, default=None,
@@ -170,13 +178,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f'{run.index}: ' + ', '.join(f'{k} = {v!r}' for k, v in run.values))
         return 0
     out = args.out if args.out is not None else Path('out') / 'sweeps' / spec.name
+    if args.batch and args.scheduler:
+        print('uvms_sweep: --batch runs in this process; it does not combine with --scheduler',
+              file=sys.stderr)
+        return 2
     where = f'the Dask scheduler at {args.scheduler}' if args.scheduler else (
         f'{jobs} local process{"es" if jobs > 1 else ""}' if jobs > 1 else 'this process')
+    if args.batch:
+        where = f'the batch kernel, {jobs} thread{"s" if jobs > 1 else ""}'
     print(f'uvms_sweep: {spec.name}: {len(spec.runs)} runs ({spec.mode}) of scenario '
           f'{spec.scenario.name}, {spec.duration:g} s each, on {where}', file=sys.stderr)
     try:
         res = run_sweep(spec, out, jobs=jobs, scheduler=args.scheduler, restart=args.restart,
-                        plot=not args.no_plot, connect_timeout=args.connect_timeout)
+                        plot=not args.no_plot, connect_timeout=args.connect_timeout,
+                        batch=args.batch)
     except ConfigError as exc:
         print(f'uvms_sweep: {exc}', file=sys.stderr)
         return 2

@@ -30,11 +30,12 @@ from typing import Any, NamedTuple
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.scenario.checks import rms_deviation, run_checks, statistic
 from uvms_sim_ros.scenario.loader import loads_scenario
-from uvms_sim_ros.scenario.results import ScenarioRun
+from uvms_sim_ros.scenario.results import ScenarioRun, VariantResult
 from uvms_sim_ros.scenario.runner import run_variant
+from uvms_sim_ros.scenario.schema import Scenario
 from uvms_sim_ros.sweep.spec import Metric, SweepSpec
 
-__all__ = ['RunTask', 'SweepTable', 'execute', 'run_one', 'tasks_of']
+__all__ = ['RunTask', 'SweepTable', 'execute', 'row_of', 'run_one', 'task_scenario', 'tasks_of']
 
 DIGEST_FILE = 'spec.sha256'
 TABLE_FILE = 'table.csv'
@@ -63,20 +64,33 @@ def _metric(run: ScenarioRun, m: Metric) -> float:
     return statistic(res, m.stat, m.quantities[0])
 
 
+def task_scenario(task: RunTask) -> Scenario:
+    """Return the validated scenario of ``task``."""
+    return loads_scenario(task.text, source=f'sweep run {task.index}')
+
+
 def run_one(task: RunTask) -> dict:
     """Run one task; return its row: run, metrics, check numbers, status ('ok' or why not).
 
     A run that diverges gives NaN metrics and its DivergenceError as status; it does not
     stop the sweep.
     """
-    scenario = loads_scenario(task.text, source=f'sweep run {task.index}')
-    row: dict[str, Any] = {'run': task.index}
+    scenario = task_scenario(task)
     try:
         results = {v.name: run_variant(scenario, v) for v in scenario.variants}
     except DivergenceError as exc:
+        return row_of(task, scenario, exc)
+    return row_of(task, scenario, results)
+
+
+def row_of(task: RunTask, scenario: Scenario,
+           results: Mapping[str, VariantResult] | DivergenceError) -> dict:
+    """Return the table row of a run from its variants' results (or the error it ended with)."""
+    row: dict[str, Any] = {'run': task.index}
+    if isinstance(results, DivergenceError):
         for m in task.metrics:
             row[m.name] = math.nan
-        row['status'] = f'diverged: {exc}'
+        row['status'] = f'diverged: {results}'
         return row
     run = ScenarioRun(scenario=scenario, results=results, duration=scenario.duration)
     for m in task.metrics:
