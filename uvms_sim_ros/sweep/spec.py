@@ -402,17 +402,21 @@ def _scale(base: Any, factor: float, axis: Axis) -> Any:
                       f'base value, the scenario has {base!r}')
 
 
+#: scenario keys a sweep run does without (words and the figure's plot: they change nothing
+#: in the numbers, and every run's text is parsed twice)
+_DROPPED = ('title', 'figure', 'claim', 'note', 'plot')
+
+
 def run_scenario_text(raw_scn: Mapping, run: Run, axes: Sequence[Axis], keep: Sequence[str],
                       apply_to: Sequence[str], relative: Mapping, name: str,
-                      duration: float | None) -> str:
+                      duration: float | None, checks: bool, base_params: Any) -> str:
     """Return the scenario YAML of one run.
 
     It has the variants ``keep``, with ``run``'s values merged into those in ``apply_to``, and
-    the scenario's checks only if every variant is kept.
+    the scenario's checks only with ``checks`` (then every variant is kept).
+    ``base_params``: the parameters of the scenario's preset and top-level overrides.
     """
     raw = plain(raw_scn)
-    base_params = load_params(preset=raw.get('preset', 'default'),
-                              overrides=raw.get('overrides') or {})
     variants = raw.get('variants') or [{'name': 'base', 'label': raw.get('name', name)}]
     by_axis = {a.key: a for a in axes}
     out = []
@@ -429,11 +433,13 @@ def run_scenario_text(raw_scn: Mapping, run: Run, axes: Sequence[Axis], keep: Se
         out.append(v)
     raw['variants'] = out
     raw['name'] = name
-    if len(keep) != len(variants):
+    for key in _DROPPED:
+        raw.pop(key, None)
+    if not checks or len(keep) != len(variants):
         raw.pop('check', None)
     if duration is not None:
         raw['duration'] = float(duration)
-    return yaml.safe_dump(raw, sort_keys=False)
+    return yaml.safe_dump(raw, sort_keys=False, default_flow_style=None, width=99)
 
 
 # ---- metrics and plots --------------------------------------------------------------------
@@ -606,11 +612,13 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
                           'and _ . = + - (it names the output directory)')
     mode, axes, runs, relative = plan_runs(raw['sweep'], source, seed)
     plots = _plots(raw.get('plots'), source, [m.name for m in metrics], [a.key for a in axes])
+    base_params = load_params(preset=scenario.preset,
+                              overrides=plain(raw_scn.get('overrides') or {}))
     texts = []
     for run in runs:
         try:
             text = run_scenario_text(raw_scn, run, axes, keep, apply_to, relative,
-                                     f'{name}.{run.index}', duration)
+                                     f'{name}.{run.index}', duration, checks, base_params)
             loads_scenario(text, source=_RUN_SOURCE)
         except ConfigError as exc:
             values = ', '.join(f'{k} = {v!r}' for k, v in run.values)
