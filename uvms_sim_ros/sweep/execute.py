@@ -183,6 +183,9 @@ class SweepTable:
             self.header = self._columns(full)
         assert self.header is not None
         text = {k: _cell(full.get(k, math.nan)) for k in self.header}
+        # kept before it is written: an interrupt between the two still leaves the row to
+        # finish(), which rewrites the table from these rows
+        self.rows[int(row['run'])] = text
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=self.header, lineterminator='\n')
         if new:
@@ -192,7 +195,6 @@ class SweepTable:
             f.write(buf.getvalue())
             f.flush()
             os.fsync(f.fileno())
-        self.rows[int(row['run'])] = text
 
     def finish(self) -> Path:
         """Rewrite the table sorted by run number (atomically); return its path."""
