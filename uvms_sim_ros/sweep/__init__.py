@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Parameter sweeps and Monte-Carlo runs of a scenario (``uvms_sweep``, docs/SWEEPS.md).
 
-``spec`` reads a sweep spec and plans its runs, ``execute`` runs them (in this process, a
-local process pool or a Dask cluster) into a resumable table, ``plots`` draws the summary,
-``cli`` is the command.
+``spec`` reads a sweep spec; ``runs`` plans its runs and writes their scenarios; ``execute``
+runs them (in this process, a local process pool or a Dask cluster) into a resumable table,
+``batched`` through the batch kernel; ``plots`` draws the summary; ``cli`` is the command.
 """
