@@ -183,6 +183,7 @@ def test_an_edited_spec_does_not_mix_with_an_old_table(tmp_path):
     (('stat: max_abs', 'stat: maxabs'), r"spec.yaml:12: metrics\[1\].stat = 'maxabs'"),
     (('scenario: fig5a', 'scenario: fig55'), r"spec.yaml:2: scenario: scenario 'fig55' not"),
     (('apply_to: [c_j=0.2]', 'apply_to: [c_j=0.3]'), r"spec.yaml:4: apply_to: 'c_j=0.3'"),
+    (('name: grid_test', 'name: grid test'), r"spec.yaml:1: name = 'grid test': expected"),
 ])
 def test_a_bad_spec_names_the_key_and_file_line(tmp_path, change, message):
     path = _spec(tmp_path, GRID.replace(*change))
@@ -241,6 +242,15 @@ def _listening_hosts():
                 if fields[3] == '0A' and fields[9] in inodes:  # 0A: LISTEN
                     hosts.append(fields[1].split(':')[0])
     return hosts
+
+
+@pytest.mark.parametrize('text', [GRID, RANDOM], ids=['grid with divergence', 'random'])
+def test_the_batch_kernel_gives_the_same_table(tmp_path, text):
+    spec = load_sweep(_spec(tmp_path, text))
+    serial = cli.run_sweep(spec, tmp_path / 's', plot=False, jobs=1)
+    batched = cli.run_sweep(spec, tmp_path / 'b', plot=False, jobs=2, batch=True)
+    assert batched.ran == len(spec.runs)
+    assert serial.table.read_bytes() == batched.table.read_bytes()
 
 
 def test_a_dask_cluster_gives_the_same_table(tmp_path):
@@ -307,3 +317,23 @@ def test_a_sweep_stopped_by_ctrl_c_resumes_where_it_stopped(tmp_path):
     assert sorted(ran + sorted(before)) == list(range(12)), 'no finished run was done again'
     fresh = cli.run_sweep(load_sweep(spec), tmp_path / 'fresh', plot=False)
     assert res.table.read_bytes() == fresh.table.read_bytes()
+
+
+def test_checks_true_adds_every_check_of_the_scenario_as_columns(tmp_path):
+    spec = _spec(tmp_path, """\
+        scenario: fig8a
+        duration: 2.0
+        checks: true
+        sweep:
+          list:
+            - {inputs.f_u: 1.0}
+            - {inputs.f_u: 2.0}
+        """)
+    res = cli.run_sweep(load_sweep(spec), tmp_path / 'o', plot=False)
+    header, *rows = _table(res.table)
+    columns = header.split(',')
+    assert 'check3.terminal_speed.passed' in columns
+    assert 'check3.terminal_speed.terminal_speed' in columns
+    speed = columns.index('check3.terminal_speed.u_end[base]')
+    u_end = [float(r.split(',')[speed]) for r in rows]
+    assert u_end[1] > 1.5 * u_end[0] > 0.0, 'twice the force, faster after 2 s'
