@@ -22,7 +22,13 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, OUTPUT_COLUMNS, UVMSModel
 from uvms_sim_ros.model.batch import BatchModel
 from uvms_sim_ros.scenario.results import VariantResult
-from uvms_sim_ros.scenario.runner import initial_state, steps_per_sample, variant_params
+from uvms_sim_ros.scenario.runner import (
+    initial_state,
+    input_rows,
+    steps_per_sample,
+    variant_params,
+    variant_profiles,
+)
 from uvms_sim_ros.sweep.execute import row_of, RunTask, task_scenario
 
 __all__ = ['CHUNK_SYSTEMS', 'run_batched']
@@ -43,9 +49,9 @@ class _System:
         self.dt = float(scenario.dt if scenario.dt is not None else self.model.dt_default)
         self.n = steps_per_sample(self.dt, scenario.output_rate, scenario.source)
         self.n_samples = int(math.floor(scenario.duration * scenario.output_rate + 1e-9)) + 1
-        self.profiles = variant.input_profiles(tuple(INPUT_NAMES))
+        self.profiles = variant_profiles(self.model, variant)
         const = all(p.constant_over(0.0, scenario.duration) for p in self.profiles)
-        self.u_const = np.array([p.value(0.0) for p in self.profiles]) if const else None
+        self.u_const = input_rows(self.profiles, np.zeros(1), self.dt)[0] if const else None
         self.x0 = initial_state(self.model, self.params, variant)
         self.rows = np.empty((self.n_samples, len(OUTPUT_COLUMNS)))
         self.error: DivergenceError | None = None
@@ -57,14 +63,13 @@ class _System:
         """Return u(t) (the runner's output input)."""
         if self.u_const is not None:
             return self.u_const
-        return np.array([p.value(t) for p in self.profiles])
+        return input_rows(self.profiles, np.array([t]), self.dt)[0]
 
     def block(self, step0: int) -> np.ndarray:
         """Return the (n, NU) inputs of steps step0 .. step0 + n - 1 (held at each start)."""
         if self.u_const is not None:
             return np.broadcast_to(self.u_const, (self.n, len(self.u_const)))
-        t_k = (step0 + np.arange(self.n)) * self.dt
-        return np.stack([np.asarray(p.value(t_k), dtype=float) for p in self.profiles], axis=1)
+        return input_rows(self.profiles, (step0 + np.arange(self.n)) * self.dt, self.dt)
 
     def fail(self, exc: DivergenceError) -> None:
         """Record the runner's error for this variant."""
