@@ -110,23 +110,47 @@ def test_a_node_run_in_each_current_model_resimulates_exactly(tmp_path, model):
     assert max(e.max_abs for e in result.errors) <= 1e-12
 
 
-def test_resim_of_a_table_run_without_its_file_is_a_clear_bag_error(tmp_path):
-    """The bag keeps the table's path, not the table: without the file, a BagError names it."""
-    table = tmp_path / 'c.csv'
-    table.write_text('t,U,V,W\n0,0,0,0\n1,0.2,0,0\n')
+def _record_run(tmp_path, over, name='bag', tables=True):
+    """Record 20 node periods with the model parameters ``over``; return the bag path."""
     cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
                         'thread_priority': 0})
-    model = UVMSModel(load_params(overrides={'current_model': 'table',
-                                             'current_table': str(table)}))
+    model = UVMSModel(load_params(overrides=over))
     loop = SimulationLoop(model, cfg, lambda lv, t: None)
     info = NodeRecording.run_info(model.params.to_dict(), loop.x0, loop.dt, loop.n_steps, '/',
-                                  cfg.to_dict(), 'uvms_sim')
-    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info,
+                                  cfg.to_dict(), 'uvms_sim',
+                                  model.current_tables if tables else None)
+    loop.recording = NodeRecording(str(tmp_path / name), 'mcap', '/', info,
                                    lambda lv, t: None)
     with loop.sim_lock:
-        for _ in range(5):
+        for _ in range(20):
             loop.tick()
     loop.recording.close()
+    return tmp_path / name
+
+
+@pytest.mark.parametrize('model', ['table', 'profile'])
+def test_a_bag_carries_its_current_table_and_resimulates_without_the_file(tmp_path, model):
+    """run_info holds the table the run read: deleting or editing the file changes nothing."""
+    f = tmp_path / 'c.csv'
+    f.write_text('t,U,V,W\n0,0,0,0\n0.1,0.2,0,0\n' if model == 'table'
+                 else 'z,U,V,W\n-2,0,0,0\n0,0.3,0.1,0\n')
+    key = f'current_{model}'
+    bag = open_bag(_record_run(tmp_path, {'current_model': model, key: str(f),
+                                          'position0': [0.0, 0.0, -1.0]}))
+    info = bag.require_run_info()
+    assert list(info.current_tables) == [key] and len(info.current_tables[key]) == 2
+    f.write_text('t,U,V,W\n0,1,1,1\n' if model == 'table' else 'z,U,V,W\n0,1,1,1\n')
+    assert max(e.max_abs for e in resimulate(bag).errors) <= 1e-12, 'an edited file'
+    f.unlink()
+    assert max(e.max_abs for e in resimulate(bag).errors) <= 1e-12, 'no file'
+
+
+def test_resim_of_a_table_run_without_its_file_or_table_is_a_clear_bag_error(tmp_path):
+    """A bag whose run_info lacks the table (older writers) needs the file: BagError names it."""
+    table = tmp_path / 'c.csv'
+    table.write_text('t,U,V,W\n0,0,0,0\n1,0.2,0,0\n')
+    path = _record_run(tmp_path, {'current_model': 'table', 'current_table': str(table)},
+                       tables=False)
     table.unlink()
     with pytest.raises(BagError, match='c.csv.*file not found'):
-        resimulate(open_bag(tmp_path / 'bag'))
+        resimulate(open_bag(path))

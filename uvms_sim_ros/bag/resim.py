@@ -113,6 +113,10 @@ def _steps_of(stamps: np.ndarray, t0: float, dt: float, path: Path, topic: str) 
     return k
 
 
+#: parameters that choose the current's tables: overriding one drops the recorded tables
+_CURRENT_CHOICE = frozenset({'current_model', 'current_table', 'current_profile'})
+
+
 def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, Any, list[str]]:
     info = bag.require_run_info()
     known = {spec.name for spec in PARAM_SCHEMA}
@@ -129,7 +133,9 @@ def _model_for(bag: BagData, overrides: Mapping[str, Any] | None) -> tuple[Any, 
         params = UVMSParams(**values)
         if overrides:
             params = params.replace(**overrides)
-        model = UVMSModel(params)  # a current_table / current_profile file must exist
+        # the recorded current tables, unless the overrides choose another current
+        tables = None if overrides and _CURRENT_CHOICE & set(overrides) else info.current_tables
+        model = UVMSModel(params, tables)
     except (ConfigError, TypeError) as exc:
         raise BagError(f'{bag.path}: run_info parameters do not build the model: {exc}',
                        path=bag.path) from exc

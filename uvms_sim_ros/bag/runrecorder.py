@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from uvms_sim_ros.bag.writer import BagRecorder, to_ns
+from uvms_sim_ros.model.currents import current_files
 from uvms_sim_ros.model.layout import U_MOTOR
 from uvms_sim_ros.wire.outputs import OutputEncoder
 from uvms_sim_ros.wire.runinfo import RunInfo
@@ -51,14 +52,21 @@ class RunRecorder:
                  initial_state: Sequence[float], dt: float, *, steps_per_control: int = 1,
                  t0: float = 0.0, namespace: str | None = '/uvms', storage: str = 'mcap',
                  source: str = 'scenario', extra: Mapping[str, Any] | None = None,
-                 world_frame: str = 'world', base_frame_id: str = 'base_link') -> None:
-        """Create the bag and write run_info."""
+                 world_frame: str = 'world', base_frame_id: str = 'base_link',
+                 current_tables: Mapping[str, Any] | None = None) -> None:
+        """Create the bag and write run_info.
+
+        ``current_tables``: the model's ``current_tables`` (read from the parameters' current
+        files when not given).
+        """
         self.dt = float(dt)
         self.t0 = float(t0)
         info = RunInfo(params=params.to_dict(), initial_state=tuple(np.asarray(
             initial_state, dtype=float).tolist()), dt=self.dt,
             steps_per_control=steps_per_control, t0=self.t0, source=source,
-            extra=dict(extra or {}, world_frame=world_frame, base_frame_id=base_frame_id))
+            extra=dict(extra or {}, world_frame=world_frame, base_frame_id=base_frame_id),
+            current_tables=(current_files(params) if current_tables is None
+                            else current_tables))
         self.recorder = BagRecorder(path, storage, namespace=namespace, threaded=False)
         self.recorder.write_run_info(info)
         self._msgs = OutputEncoder(world_frame, base_frame_id, float(params.N))

@@ -16,10 +16,12 @@ rate to its end (docs/MODEL.md §3.4).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 import csv
 import math
 from pathlib import Path
 import threading
+from typing import Any
 
 import numpy as np
 from uvms_sim_ros.config.yaml_io import load_yaml
@@ -30,7 +32,11 @@ from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.paths import config_dir
 
 __all__ = ['ConstantCurrent', 'CurrentSource', 'GaussMarkovCurrent', 'TableCurrent',
-           'current_source', 'load_current_profile', 'load_current_table']
+           'check_current_table', 'current_files', 'current_source', 'load_current_profile',
+           'load_current_table']
+
+#: the file parameter each current model reads, and the first column of its rows
+_FILE_OF_MODEL = {'table': ('current_table', 't'), 'profile': ('current_profile', 'z')}
 
 
 class CurrentSource:
@@ -209,14 +215,29 @@ def load_current_table(path: str, key: str = 't') -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise ConfigError(f'{p}: a current table holds rows {key}, U, V, W of numbers ({exc})') \
             from exc
+    return check_current_table(table, str(p), key)
+
+
+def check_current_table(table, where: str, key: str = 't') -> np.ndarray:
+    """Return ``table`` as an (n, 4) array of rows key, U, V, W, or raise ConfigError.
+
+    ``where`` names the table's origin in the message (a file, a bag's run_info); the first
+    column (times t in s, or depths z in m) must increase, every value be finite and each
+    current component within 5 m/s.
+    """
+    try:
+        table = np.array(table, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f'{where}: a current table holds rows {key}, U, V, W of numbers '
+                          f'({exc})') from exc
     if table.ndim != 2 or table.shape[1] != 4 or table.shape[0] < 1:
-        raise ConfigError(f'{p}: a current table holds rows {key}, U, V, W; got shape '
+        raise ConfigError(f'{where}: a current table holds rows {key}, U, V, W; got shape '
                           f'{table.shape}')
     if not np.all(np.isfinite(table)) or np.any(np.diff(table[:, 0]) <= 0.0):
         what = 'times' if key == 't' else 'depths z'
-        raise ConfigError(f'{p}: the {what} must increase and every value be finite')
+        raise ConfigError(f'{where}: the {what} must increase and every value be finite')
     if np.any(np.abs(table[:, 1:]) > 5.0):
-        raise ConfigError(f'{p}: a current component beyond 5 m/s (the model allows 5)')
+        raise ConfigError(f'{where}: a current component beyond 5 m/s (the model allows 5)')
     return table
 
 
@@ -236,19 +257,50 @@ class TableCurrent(CurrentSource):
         return np.column_stack([np.interp(t, tt, self.table[:, 1 + k]) for k in range(3)])
 
 
-def current_source(params: UVMSParams) -> CurrentSource:
-    """Return the current of ``params`` (``current_model``, docs/MODEL.md §3.5)."""
+def current_files(params: UVMSParams, given: Mapping[str, Any] | None = None,
+                  ) -> dict[str, np.ndarray]:
+    """Return the tables the current of ``params`` reads: {file parameter: (n, 4) rows}.
+
+    ``{'current_table': ...}`` for ``current_model: table``, ``{'current_profile': ...}`` for
+    ``profile`` (at most MAX_PROFILE_KNOTS knots), ``{}`` otherwise. A table in ``given`` (a
+    bag's run_info, docs/BAGS.md) is used instead of reading the file, so a recorded run
+    re-simulates with the current it saw even where its file is missing or has changed.
+    """
+    if params.current_model not in _FILE_OF_MODEL:
+        return {}
+    name, key = _FILE_OF_MODEL[params.current_model]
+    if given and name in given:
+        table = check_current_table(given[name], f'recorded {name}', key)
+        if key == 'z':
+            _check_knots(table, f'recorded {name}')
+    elif key == 't':
+        table = load_current_table(params.current_table)
+    else:
+        table = load_current_profile(params.current_profile)
+    return {name: table}
+
+
+def current_source(params: UVMSParams, files: Mapping[str, Any] | None = None,
+                   ) -> CurrentSource:
+    """Return the current of ``params`` (``current_model``, docs/MODEL.md §3.5).
+
+    ``files``: the tables of :func:`current_files` (read from the files when not given).
+    """
     if params.current_model == 'gauss_markov':
         return GaussMarkovCurrent(params)
     if params.current_model == 'table':
-        return TableCurrent(load_current_table(params.current_table))
+        return TableCurrent(current_files(params, files)['current_table'])
     return ConstantCurrent(params.current)  # 'profile': the kernels add P(z) (§3.6)
 
 
 def load_current_profile(path: str) -> np.ndarray:
     """Read a depth profile: (n, 4) knots z (m, up), U, V, W (m/s), 1 <= n <= 8 (§3.6)."""
-    table = load_current_table(path, key='z')
+    return _check_knots(load_current_table(path, key='z'), f'current_profile {path}')
+
+
+def _check_knots(table: np.ndarray, where: str) -> np.ndarray:
+    """Return the profile ``table`` if the kernels' knot table holds it, else ConfigError."""
     if table.shape[0] > MAX_PROFILE_KNOTS:
-        raise ConfigError(f'current_profile {path}: {table.shape[0]} knots, at most '
-                          f'{MAX_PROFILE_KNOTS} (a fixed-size table in the kernels)')
+        raise ConfigError(f'{where}: {table.shape[0]} knots, at most {MAX_PROFILE_KNOTS} (a '
+                          'fixed-size table in the kernels)')
     return table

@@ -11,15 +11,15 @@ it runs once per model, never in the loop.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from uvms_sim_ros.model import kernels
 from uvms_sim_ros.model import layout as L
-from uvms_sim_ros.model.currents import load_current_profile
+from uvms_sim_ros.model.currents import current_files
 from uvms_sim_ros.model.kernel_layout import (
     COUPLING_CODES,
     FULL,
@@ -230,8 +230,12 @@ class KernelArgs(NamedTuple):
     hsl: np.ndarray     # (4, 4) the same per link, link coordinates: rows 2n, 2n + 1 link n
 
 
-def build_kernel_params(p: UVMSParams) -> KernelArgs:
-    """Turn validated parameters into the kernels' constant data."""
+def build_kernel_params(p: UVMSParams, files: Mapping[str, Any] | None = None) -> KernelArgs:
+    """Turn validated parameters into the kernels' constant data.
+
+    ``files``: the current's tables (``currents.current_files``), read from the files when
+    not given.
+    """
     geo = geometry(p)
     inert1, ma_hull, o1 = _body_inertias(p)
     inert = np.stack((inert1, inert1))
@@ -246,8 +250,7 @@ def build_kernel_params(p: UVMSParams) -> KernelArgs:
     hsl3 = _link_hydrostatics(p)
     hsl = np.ascontiguousarray(hsl3.reshape(4, 4))
     E = reduction_matrix(p)  # the kernels write its structure out (rhs_into); they take n_red
-    profile = (load_current_profile(p.current_profile) if p.current_model == 'profile'
-               else np.zeros((0, 4)))
+    profile = current_files(p, files).get('current_profile', np.zeros((0, 4)))
     knots = np.zeros((MAX_PROFILE_KNOTS, 4))
     knots[:len(profile)] = profile
     ints = {

@@ -11,15 +11,17 @@ validation and errors.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 import math
+from typing import Any
 
 import numpy as np
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import forces
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
-from uvms_sim_ros.model.currents import current_source
+from uvms_sim_ros.model.currents import current_files, current_source
 from uvms_sim_ros.model.kernel_data import build_kernel_params, initial_state
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import quat_to_rot, rot_y
@@ -104,15 +106,23 @@ class UVMSModel:
     parameter (:attr:`current`, docs/MODEL.md §3.3).
     """
 
-    def __init__(self, params: UVMSParams) -> None:
-        """Build the kernel data from validated ``params`` (compiles the kernels on first use)."""
+    def __init__(self, params: UVMSParams,
+                 current_tables: Mapping[str, Any] | None = None) -> None:
+        """Build the kernel data from validated ``params`` (compiles the kernels on first use).
+
+        ``current_tables``: the tables of a ``table`` or ``profile`` current
+        ({'current_table' or 'current_profile': rows}, e.g. from a bag's run_info) instead of
+        its file.
+        """
         if not isinstance(params, UVMSParams):
             raise ConfigError(f'UVMSModel needs UVMSParams, got {type(params).__name__}')
         self.params = params
-        self.kp = build_kernel_params(params)
+        #: the tables the current reads (docs/MODEL.md §3.5, §3.6): recorded in run_info
+        self.current_tables = current_files(params, current_tables)
+        self.kp = build_kernel_params(params, self.current_tables)
         self.dt_default = params.dt
         #: the current an actuator-only input row is completed with
-        self.current = current_source(params)
+        self.current = current_source(params, self.current_tables)
 
     # -- state ---------------------------------------------------------------------------
     def initial_state(self) -> np.ndarray:

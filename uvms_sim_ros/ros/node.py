@@ -146,7 +146,7 @@ class UVMSSimNode(Node):
         if cfg.record_path:
             info = NodeRecording.run_info(self.params.to_dict(), loop.x0, loop.dt,
                                           loop.n_steps, self.get_namespace(), cfg.to_dict(),
-                                          self.get_name())
+                                          self.get_name(), loop.model.current_tables)
             info = dataclasses.replace(info, extra={**info.extra,
                                                     'sensors': self.sensors.to_dict()})
             self.recording = NodeRecording(cfg.record_path, cfg.record_storage,

@@ -160,7 +160,8 @@ def run_variant(scenario: Scenario, variant: Variant, *, duration: float | None 
     if bag is not None:
         recorder = RunRecorder(bag, params, x, dt, steps_per_control=n, source='scenario',
                                extra={'scenario': scenario.name, 'variant': variant.name,
-                                      'scenario_file': scenario.source})
+                                      'scenario_file': scenario.source},
+                               current_tables=model.current_tables)
     try:
         rows, steps, wall = _integrate(scenario, variant, model, x, dt, n, n_samples, profiles,
                                        constant_everywhere, progress, recorder)

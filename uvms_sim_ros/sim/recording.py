@@ -57,7 +57,8 @@ class NodeRecording:
 
     @staticmethod
     def run_info(params: Mapping[str, Any], x0: Sequence[float], dt: float, n_steps: int,
-                 namespace: str, node_config: Mapping[str, Any], node_name: str) -> RunInfo:
+                 namespace: str, node_config: Mapping[str, Any], node_name: str,
+                 current_tables: Mapping[str, Any] | None = None) -> RunInfo:
         """Return the node's run_info: parameters, x(0), dt, steps per period, settings.
 
         ``node.record_path`` is stored relative to nothing: only the bag's own name, so a bag
@@ -68,7 +69,8 @@ class NodeRecording:
             node['record_path'] = Path(str(node['record_path'])).name
         return RunInfo(params=params, initial_state=tuple(float(v) for v in x0), dt=dt,
                        steps_per_control=n_steps, t0=0.0, namespace=namespace, source='node',
-                       extra={'node': node, 'node_name': node_name})
+                       extra={'node': node, 'node_name': node_name},
+                       current_tables=current_tables or {})
 
     @property
     def active(self) -> bool:

@@ -61,6 +61,9 @@ class RunInfo:
         source: who wrote the bag: ``'node'`` or ``'scenario'`` (or another tool name).
         version: uvms_sim_ros package version.
         extra: free-form additional facts (scenario name, node parameters, ...).
+        current_tables: the tables a ``table`` or ``profile`` current read from its file
+            ({'current_table' or 'current_profile': rows of 4 numbers},
+            ``UVMSModel.current_tables``), so that the bag re-simulates without the file.
 
     """
 
@@ -73,11 +76,13 @@ class RunInfo:
     source: str = 'node'
     version: str = field(default_factory=package_version)
     extra: Mapping[str, Any] = field(default_factory=dict)
+    current_tables: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         """Validate and normalize the fields (ValueError names the field and the value)."""
         object.__setattr__(self, 'params', _plain(dict(self.params)))
         object.__setattr__(self, 'extra', _plain(dict(self.extra)))
+        object.__setattr__(self, 'current_tables', _plain(dict(self.current_tables)))
         state = tuple(float(v) for v in _plain(self.initial_state))
         if not all(math.isfinite(v) for v in state):
             raise ValueError(f'RunInfo.initial_state must be finite, got {state}')
@@ -108,6 +113,7 @@ class RunInfo:
             'initial_state': list(self.initial_state),
             'params': dict(self.params),
             'extra': dict(self.extra),
+            **({'current_tables': dict(self.current_tables)} if self.current_tables else {}),
         }
 
     def to_yaml(self) -> str:
@@ -128,7 +134,8 @@ class RunInfo:
                        t0=data.get('t0', 0.0), namespace=data.get('namespace', '/'),
                        source=data.get('source', 'node'),
                        version=str(data.get('version', '0+unknown')),
-                       extra=data.get('extra') or {})
+                       extra=data.get('extra') or {},
+                       current_tables=data.get('current_tables') or {})
         except TypeError as exc:
             raise ValueError(f'run_info has a value of the wrong type: {exc}') from exc
 
