@@ -49,6 +49,10 @@ __all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'rk4_batch', 'stack_kernel_
 
 #: rk4_batch status of a system that has not failed
 OK = 0
+#: systems a thread steps one after another: threads take chunks in turn (thread j chunks j,
+#: j + threads, ...), so that two threads do not write the same cache line of the result
+#: (a 26-float state row is not a whole number of 64-byte lines) while staying balanced
+CHUNK = 16
 #: below this many system-steps per call the batch runs on the calling thread alone: a
 #: hand-off to a worker thread costs some 50 us, the work of 25 RK4 steps
 MIN_THREADED_STEPS = 200
@@ -101,7 +105,7 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
               t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
               index: np.ndarray, times: np.ndarray, work: np.ndarray, first: int,
               stride: int) -> int:
-    """Advance systems first, first + stride, ... by n RK4 steps each (``kernels.rk4_n``).
+    """Advance the systems of chunks first, first + stride, ... by n RK4 steps (rk4_n).
 
     x, out: (B, NX) states before and after; us: (B, m, NU_INPUT) input rows per system (step
     k holds row min(k, m - 1), as rk4_n); status, index, times: (B,) per system, in and out:
@@ -116,18 +120,20 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
             or hs.shape[0] != nsys or nhs.shape[0] != nsys or hsl.shape[0] != nsys):
         return -1
     stepped = 0
-    for b in range(first, nsys, stride):
-        if status[b] != OK:
-            for k in range(x.shape[1]):
-                out[b, k] = x[b, k]
-            continue
-        rows = nhs[b]
-        st, idx, tf = K.rk4_n(pf[b], iw[b], inert[b], jr[b], hs[b, :4 * rows].reshape((rows, 4)),
-                              hsl[b], x[b], us[b], t0, dt, n, out[b], work)
-        status[b] = st
-        index[b] = idx
-        times[b] = tf
-        stepped += 1
+    for c in range(first, (nsys + CHUNK - 1) // CHUNK, stride):
+        for b in range(c * CHUNK, min((c + 1) * CHUNK, nsys)):
+            if status[b] != OK:
+                for k in range(x.shape[1]):
+                    out[b, k] = x[b, k]
+                continue
+            rows = nhs[b]
+            st, idx, tf = K.rk4_n(pf[b], iw[b], inert[b], jr[b],
+                                  hs[b, :4 * rows].reshape((rows, 4)), hsl[b], x[b], us[b], t0,
+                                  dt, n, out[b], work)
+            status[b] = st
+            index[b] = idx
+            times[b] = tf
+            stepped += 1
     return stepped
 
 
@@ -274,7 +280,7 @@ class BatchModel:
 
         if self._pool is None or self.size * n < MIN_THREADED_STEPS:
             counts = [run(0, 1)]
-        else:  # thread j steps systems j, j + threads, ... (balanced when some have failed)
+        else:  # thread j steps chunks j, j + threads, ... (balanced when some have failed)
             futures = [self._pool.submit(run, j, self.threads) for j in range(1, self.threads)]
             counts = [run(0, self.threads)] + [f.result() for f in futures]
         if min(counts) < 0:
