@@ -60,10 +60,10 @@ def test_stale_kernel_caches_are_emptied_when_a_source_changes(tmp_path, monkeyp
     fake = [SimpleNamespace(_cache=SimpleNamespace(_cache_path=str(tmp_path),
                                                    flush=lambda k=k: flushed.append(k)))
             for k in range(3)]
-    monkeypatch.setattr(jit, 'sources_digest', lambda folder=None: 'a')
+    monkeypatch.setattr(jit, 'sources_digest', lambda folder=None, sources=(): 'a')
     assert jit.drop_stale_cache(fake) and flushed == [0, 1, 2]
     assert not jit.drop_stale_cache(fake) and flushed == [0, 1, 2], 'unchanged: kept'
-    monkeypatch.setattr(jit, 'sources_digest', lambda folder=None: 'b')
+    monkeypatch.setattr(jit, 'sources_digest', lambda folder=None, sources=(): 'b')
     assert jit.drop_stale_cache(fake) and flushed == [0, 1, 2, 0, 1, 2]
 
 

@@ -65,28 +65,32 @@ KERNEL_SOURCES = ('jit.py', 'layout.py', 'params.py', 'kernel_layout.py', 'rotat
 _STAMP = 'uvms_sim_ros.kernel_sources.sha256'
 
 
-def sources_digest(folder: Path | None = None) -> str:
-    """Return the SHA-256 of the kernel sources (:data:`KERNEL_SOURCES`) in ``folder``."""
+def sources_digest(folder: Path | None = None,
+                   sources: Iterable[str] = KERNEL_SOURCES) -> str:
+    """Return the SHA-256 of the kernel sources (``sources``, file names) in ``folder``."""
     base = Path(__file__).resolve().parent if folder is None else folder
     digest = hashlib.sha256()
-    for name in KERNEL_SOURCES:
+    for name in sources:
         digest.update(name.encode())
         digest.update((base / name).read_bytes())
     return digest.hexdigest()
 
 
-def drop_stale_cache(dispatchers: Iterable[Any]) -> bool:
+def drop_stale_cache(dispatchers: Iterable[Any], stamp_name: str = _STAMP,
+                     sources: Iterable[str] = KERNEL_SOURCES) -> bool:
     """Empty the numba caches of ``dispatchers`` if the kernel sources changed since they filled.
 
-    The digest of the sources is kept in a stamp file beside the cache index. Returns True when
-    the caches were emptied. Never raises: without numba's cache internals (a future numba, a
-    read-only cache folder) the caches are left as they are.
+    The digest of the sources (default :data:`KERNEL_SOURCES`; another set of compiled
+    functions, such as the sensor kernels, passes its own ``sources`` and ``stamp_name``) is
+    kept in a stamp file beside the cache index. Returns True when the caches were emptied.
+    Never raises: without numba's cache internals (a future numba, a read-only cache folder)
+    the caches are left as they are.
     """
     try:
         dispatchers = list(dispatchers)
         folder = Path(dispatchers[0]._cache._cache_path)
-        stamp = folder / _STAMP
-        digest = sources_digest()
+        stamp = folder / stamp_name
+        digest = sources_digest(sources=tuple(sources))
         if stamp.exists() and stamp.read_text().strip() == digest:
             return False
         for d in dispatchers:

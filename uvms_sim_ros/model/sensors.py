@@ -33,6 +33,16 @@ from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.drive import advance, HeldInput
 from uvms_sim_ros.model.model import UVMSModel
 from uvms_sim_ros.model.rotations import euler_to_quat, quat_to_rot, rot9
+from uvms_sim_ros.model.sensor_kernels import (
+    constants,
+    measure,
+    N_OUT,
+    N_STATE,
+    O_ENC,
+    S_ENC,
+    SC_ENC_STAMP,
+    SC_IMU_STAMP,
+)
 from uvms_sim_ros.model.sensor_params import sensor_period_steps, SensorParams, SENSORS
 
 __all__ = ['SENSOR_IDS', 'ImuNoise', 'Sample', 'SensorSuite', 'dvl_velocity', 'encoder_angles',
@@ -43,6 +53,11 @@ __all__ = ['SENSOR_IDS', 'ImuNoise', 'Sample', 'SensorSuite', 'dvl_velocity', 'e
 SENSOR_IDS = {'imu': 1, 'dvl': 2, 'pressure': 3, 'encoders': 4}
 #: normal draws per IMU sample: 6 white, 6 random-walk, 6 Gauss-Markov, 3 attitude
 IMU_DRAWS = 21
+#: IMU samples whose normals the compiled path draws ahead in one call (the same numbers:
+#: a Philox stream read in blocks is the same stream)
+IMU_BLOCK = 128
+#: no message scatter: the compiled path returns every sample
+_NO_SCATTER = np.zeros(0, dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -264,10 +279,16 @@ class SensorSuite:
         model: the model (rho, g, N from its parameters; x_dot from its right-hand side).
         sensors: the validated sensor parameters.
         x0: the state at step 0 (the encoders' first finite difference starts from it).
+        compiled: sample the IMU and the encoders with the compiled
+            :func:`~uvms_sim_ros.model.sensor_kernels.measure` (the default). False: the
+            plain-float reference of this module, which gives the same bits (the tests'
+            oracle) at several times the cost. The DVL and the pressure, at a few Hz, take the
+            plain-float path either way.
 
     """
 
-    def __init__(self, model: UVMSModel, sensors: SensorParams, x0: np.ndarray) -> None:
+    def __init__(self, model: UVMSModel, sensors: SensorParams, x0: np.ndarray,
+                 compiled: bool = True) -> None:
         """Derive periods, mounts and noise processes; nothing is sampled yet."""
         self.model = model
         self.params = sensors
@@ -292,6 +313,29 @@ class SensorSuite:
         self._enc_args = (float(p.N), int(enc['joint_counts_per_rev']),
                           int(enc['motor_counts_per_rev']))
         self._enc_prev = encoder_angles(np.asarray(x0, dtype=float), *self._enc_args)
+        # AHRS off: the constant orientation fields; the covariances never change
+        self.no_orientation = (0.0, 0.0, 0.0, 1.0, -1.0)
+        #: variances of the rate and the force white noise (rad^2/s^2, m^2/s^4)
+        self.imu_cov = (float(self.imu_noise.white[0] ** 2), float(self.imu_noise.white[3] ** 2))
+        self.compiled = bool(compiled)
+        if self.compiled:
+            self._init_compiled()
+
+    def _init_compiled(self) -> None:
+        """Set up the arrays of the compiled path and compile (or load) it before any sample."""
+        enc_t = self.period.get('encoders', 1) * self.dt
+        self._c = constants(self.imu_noise, self._r_list, self._Rs_imu, self._g,
+                            self._enc_args[1], self._enc_args[2], self._enc_args[0], enc_t)
+        self._s = np.zeros(N_STATE)
+        self._s[S_ENC:S_ENC + 4] = self._enc_prev
+        self._out = np.zeros(N_OUT)
+        self._w = np.zeros(0)
+        self._wj = 0
+        self._f64, self._u32, self._sc = np.zeros(0), np.zeros(0, dtype=np.uint32), _NO_SCATTER
+        x = np.zeros(L.NX)
+        if measure(False, False, x, x, self._c, self._s, self._w, 0, self._out, 0, self.dt,
+                   self._f64, self._u32, self._sc) != 0:
+            raise RuntimeError('the compiled sensor kernel refused its arrays: a bug')
 
     def sample_steps(self, k0: int, k1: int) -> list[int]:
         """Return the steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
@@ -311,15 +355,84 @@ class SensorSuite:
         if not due:
             return out
         xdot = self.model.rhs(k * self.dt, x, u) if 'imu' in due else None
+        if self.compiled:
+            return self._sample_compiled(k, x, u, xdot, due, _NO_SCATTER)[2]
         for s in due:
             sample = getattr(self, '_' + s)(k, x, u, xdot)
             if sample is not None:
                 out.append(sample)
         return out
 
+    def set_message_scatter(self, f64: np.ndarray, u32: np.ndarray, scatter: np.ndarray) -> None:
+        """Let :meth:`sample_messages` write IMU and encoder samples into serialized messages.
+
+        ``f64`` and ``u32`` are views of one byte buffer holding the constant bytes of the
+        messages, ``scatter`` the indices of their variable fields
+        (:func:`~uvms_sim_ros.model.sensor_kernels.measure`; a stamp index of -1 leaves that
+        sensor to :meth:`sample_messages`' returned samples). Compiled path only.
+        """
+        if not self.compiled:
+            raise ValueError('SensorSuite.set_message_scatter needs the compiled path '
+                             '(compiled=True)')
+        self._f64, self._u32 = f64, u32
+        self._sc = np.ascontiguousarray(scatter, dtype=np.int64)
+
+    def sample_messages(self, k: int, x: np.ndarray,
+                        u: np.ndarray) -> tuple[bool, bool, list[Sample]]:
+        """Return :meth:`sample` at k with the IMU and encoder samples written, not returned.
+
+        The IMU (unless its stamp index is -1) and the encoders go into the message buffer of
+        :meth:`set_message_scatter`; returns (IMU written, encoders written, the other
+        samples). In sample order that is the IMU, the returned samples, the encoders.
+        """
+        due = [s for s in self.enabled if k % self.period[s] == 0]
+        if not due:
+            return False, False, []
+        xdot = self.model.rhs(k * self.dt, x, u) if 'imu' in due else None
+        return self._sample_compiled(k, x, u, xdot, due, self._sc)
+
+    def _sample_compiled(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any,
+                         due: list[str], sc: np.ndarray) -> tuple[bool, bool, list[Sample]]:
+        """IMU and encoders from one compiled call (into messages with a scatter ``sc``)."""
+        imu = xdot is not None
+        enc = 'encoders' in due
+        vals: list[float] = []
+        wrote_imu = wrote_enc = False
+        if imu or enc:
+            x = np.ascontiguousarray(x, dtype=float)
+            j = self._wj
+            if imu and j + IMU_DRAWS > self._w.size:
+                self._w = self.imu_noise.rng.standard_normal(IMU_DRAWS * IMU_BLOCK)
+                j = 0
+            if measure(imu, enc, x, xdot if imu else x, self._c, self._s, self._w, j,
+                       self._out, k, self.dt, self._f64, self._u32, sc) != 0:
+                raise RuntimeError('the compiled sensor kernel refused its arrays: a bug')
+            self._wj = j + IMU_DRAWS if imu else j
+            if sc.size:
+                wrote_imu, wrote_enc = imu and sc[SC_IMU_STAMP] >= 0, enc and sc[SC_ENC_STAMP] >= 0
+            if imu and not wrote_imu:
+                vals = self._out.tolist()
+        out: list[Sample] = []
+        for s in due:
+            if s == 'imu':
+                if not wrote_imu:
+                    out.append(self._imu_sample(k, x, vals[:6], vals[6:9]))
+            elif s == 'encoders':
+                if not wrote_enc:
+                    out.append(Sample('encoders', k, tuple(self._out[O_ENC:O_ENC + 8].tolist())))
+            else:
+                sample = getattr(self, '_' + s)(k, x, u, xdot)
+                if sample is not None:
+                    out.append(sample)
+        return wrote_imu, wrote_enc, out
+
     def _imu(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
         true = _imu_true(x.tolist(), xdot.tolist(), self._r_list, self._Rs_imu, self._g)
         m, a = self.imu_noise.corrupt_one(true)
+        return self._imu_sample(k, x, m, a)
+
+    def _imu_sample(self, k: int, x: np.ndarray, m: list[float], a: list[float]) -> Sample:
+        """Return the IMU sample of measured rate and force ``m`` (6), attitude error ``a`` (3)."""
         block = self.params['imu']
         noise = self.imu_noise
         if block['orientation']:
@@ -334,9 +447,9 @@ class SensorSuite:
                 q = -q
             orient = (float(q[1]), float(q[2]), float(q[3]), float(q[0]), noise.att ** 2)
         else:
-            orient = (0.0, 0.0, 0.0, 1.0, -1.0)
-        return Sample('imu', k, (*orient, *m[:3], float(noise.white[0] ** 2), *m[3:],
-                                 float(noise.white[3] ** 2)))
+            orient = self.no_orientation
+        cov_g, cov_a = self.imu_cov
+        return Sample('imu', k, (*orient, *m[:3], cov_g, *m[3:], cov_a))
 
     def _dvl(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample | None:
         block = self.params['dvl']

@@ -5,24 +5,102 @@
 :class:`SensorStream` is an :class:`~uvms_sim_ros.sim.loop.OutputStream` that also samples:
 the loop asks it for the physics steps of the coming tick at which a sensor samples
 (:meth:`sample_steps`), advances the model in segments ending at those steps and hands it the
-state at each (:meth:`sample`). The samples are serialized at once
-(:class:`~uvms_sim_ros.wire.sensors.SensorEncoder`) and released by :meth:`messages` at the
-first tick at or after their step plus the sensor's latency, stamped with the sample time.
+state at each (:meth:`sample`). The samples are serialized at once and released by
+:meth:`messages` at the first tick at or after their step plus the sensor's latency, stamped
+with the sample time.
+
+The IMU (200 Hz by default) and the encoders (every tick) are the hot path: their compiled
+measurement (:func:`~uvms_sim_ros.model.sensor_kernels.measure`) writes the values and the
+stamp straight into a byte buffer that holds their serialized messages
+(:class:`MessageBuffer`), so a sample costs one compiled call and a copy of the bytes. The
+other sensors, at a few Hz, go through :class:`~uvms_sim_ros.wire.sensors.SensorEncoder`; the
+bytes are the same either way (``test/test_sensor_regression.py``).
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable
+import math
+import struct
 from typing import Any
 
 import numpy as np
 from uvms_sim_ros.model import UVMSModel
+from uvms_sim_ros.model.sensor_kernels import N_SCATTER, SC_ENC, SC_ENC_STAMP, SC_IMU, SC_IMU_STAMP
 from uvms_sim_ros.model.sensor_params import SensorParams
-from uvms_sim_ros.model.sensors import SensorSuite
+from uvms_sim_ros.model.sensors import Sample, SensorSuite
 from uvms_sim_ros.wire.sensors import SENSOR_TOPICS, SensorEncoder
 
-__all__ = ['SensorStream']
+__all__ = ['MessageBuffer', 'SensorStream']
+
+#: largest cycle of sample patterns (steps) whose sample steps are cached
+_MAX_CYCLE = 100_000
+
+
+def _marker(i: int) -> float:
+    """Return a probe value whose 8 bytes occur nowhere else in a message."""
+    return -1.2345678901234567e-300 * (i + 3)
+
+
+class MessageBuffer:
+    """The serialized IMU and encoder messages, in one buffer the compiled samples write into.
+
+    Each message is laid out by :class:`SensorEncoder` itself: a probe sample with marker
+    values is encoded, and the byte offsets of the markers and of the stamp are the offsets of
+    the variable fields. A message starts 4 bytes into an 8-byte word, so that every float64
+    of its CDR body (aligned to 8 after the 4-byte encapsulation header) is an element of the
+    buffer's float64 view. ``scatter`` is the index array of
+    :func:`~uvms_sim_ros.model.sensor_kernels.measure`; ``span[sensor]`` the message's bytes.
+    The IMU is left out (stamp index -1) when it reports an AHRS orientation: that is
+    computed per sample in Python.
+    """
+
+    def __init__(self, encoder: SensorEncoder, suite: SensorSuite) -> None:
+        """Lay out the enabled IMU (AHRS off) and encoder messages; ConfigError never."""
+        dt = suite.dt
+        probe_step = int(round(123.456789 / dt))
+        t_ns = int(round(probe_step * dt * 1e9))
+        stamp = struct.pack('<iI', *divmod(t_ns, 1_000_000_000))
+        probes: dict[str, tuple[bytes, list[float]]] = {}
+        if 'imu' in suite.enabled and not suite.params['imu']['orientation']:
+            m = [_marker(i) for i in range(6)]
+            cov_g, cov_a = suite.imu_cov
+            values = (*suite.no_orientation, *m[:3], cov_g, *m[3:], cov_a)
+            probes['imu'] = (encoder.encode(Sample('imu', probe_step, values), dt)[1], m)
+        if 'encoders' in suite.enabled:
+            m = [_marker(i) for i in range(8)]
+            probes['encoders'] = (encoder.encode(Sample('encoders', probe_step, tuple(m)),
+                                                 dt)[1], m)
+        size = sum(8 * math.ceil((len(data) + 4) / 8) for data, _ in probes.values())
+        self.buf = np.zeros(max(size, 8), dtype=np.uint8)
+        self.f64 = self.buf.view(np.float64)
+        self.u32 = self.buf.view(np.uint32)
+        self.scatter = np.full(N_SCATTER, -1, dtype=np.int64)
+        self.span: dict[str, tuple[int, int]] = {}
+        base = 4
+        for sensor, (data, markers) in probes.items():
+            first, stamp_at = (SC_IMU, SC_IMU_STAMP) if sensor == 'imu' else (SC_ENC, SC_ENC_STAMP)
+            self.buf[base:base + len(data)] = np.frombuffer(data, dtype=np.uint8)
+            self.scatter[stamp_at] = self._index(data, stamp, base, 4)
+            for i, value in enumerate(markers):
+                self.scatter[first + i] = self._index(data, struct.pack('<d', value), base, 8)
+            self.span[sensor] = (base, base + len(data))
+            base += 8 * math.ceil((len(data) + 4) / 8)
+
+    @staticmethod
+    def _index(data: bytes, pattern: bytes, base: int, size: int) -> int:
+        """Return the index, in a view of ``size`` bytes, of the one occurrence of pattern."""
+        at = data.find(pattern)
+        if at < 0 or data.find(pattern, at + 1) >= 0 or (base + at) % size:
+            raise RuntimeError(f'sensor message layout: a field at byte {at} is not where '
+                               'the compiled writer expects it: a bug')
+        return (base + at) // size
+
+    def message(self, sensor: str) -> bytes:
+        """Return the bytes of the last message written for ``sensor``."""
+        lo, hi = self.span[sensor]
+        return self.buf[lo:hi].tobytes()
 
 
 class SensorStream:
@@ -45,18 +123,39 @@ class SensorStream:
         self.topics = tuple(SENSOR_TOPICS[s] for s in self.suite.enabled)
         self._queue: deque[tuple[int, str, bytes]] = deque()
         self.samples = 0
+        self._buffer = MessageBuffer(self.encoder, self.suite)
+        self.suite.set_message_scatter(self._buffer.f64, self._buffer.u32, self._buffer.scatter)
+        periods = list(self.suite.period.values())
+        self._cycle = math.lcm(*periods) if periods else 1
+        self._steps: dict[tuple[int, int], tuple[int, ...]] = {}
+        self._imu_topic = SENSOR_TOPICS['imu'][0]
+        self._enc_topic = SENSOR_TOPICS['encoders'][0]
 
     def sample_steps(self, k0: int, n: int) -> list[int]:
         """Return the steps in (k0, k0 + n] at which a sensor samples."""
-        return self.suite.sample_steps(k0, k0 + n)
+        if self._cycle > _MAX_CYCLE:
+            return self.suite.sample_steps(k0, k0 + n)
+        key = (k0 % self._cycle, n)
+        offsets = self._steps.get(key)
+        if offsets is None:
+            offsets = tuple(k - k0 for k in self.suite.sample_steps(k0, k0 + n))
+            self._steps[key] = offsets
+        return [k0 + o for o in offsets]
 
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> None:
         """Measure at step k (state x, input u held during the step ending at k); queue it."""
         latency = self.suite.latency
-        for s in self.suite.sample(k, x, u):
+        imu, enc, others = self.suite.sample_messages(k, x, u)
+        q = self._queue
+        if imu:
+            q.append((k + latency['imu'], self._imu_topic, self._buffer.message('imu')))
+        for s in others:
             topic, data = self.encoder.encode(s, self.dt)
-            self._queue.append((k + latency[s.sensor], topic, data))
-            self.samples += 1
+            q.append((k + latency[s.sensor], topic, data))
+        if enc:
+            q.append((k + latency['encoders'], self._enc_topic,
+                      self._buffer.message('encoders')))
+        self.samples += imu + enc + len(others)
 
     def messages(self, loop: Any, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the queued messages due at the loop's current step (in sample order)."""
