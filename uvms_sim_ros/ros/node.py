@@ -24,6 +24,7 @@ import os
 import re
 import signal
 import sys
+import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -90,6 +91,9 @@ Every parameter, with unit, range and default: docs/PARAMETERS.md; topics, servi
   uvms_sim --ros-args -p node.demo:=true -p node.record_path:=out/run1
 Exit status: 0 clean stop, 1 the loop failed, 2 invalid configuration."""
 
+#: wall seconds between two looks at the outputs' subscription counts (a new subscriber gets
+#: its first message at most this much later)
+_COUNT_REFRESH = 0.1
 _LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN,
            'error': DiagnosticStatus.ERROR}
 #: message class of each output topic, in the loop's OUTPUT_ORDER
@@ -135,6 +139,9 @@ class UVMSSimNode(Node):
         self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', qos)
         #: topics published transient local and whether or not anyone subscribes
         self._latched: set[str] = set()
+        #: topics published to (latched or subscribed), and when to look again (monotonic s)
+        self._subscribed: set[str] = set()
+        self._counts_due = 0.0
         self.get_logger().info('compiling the model (first start only; later starts load the '
                                'compiled kernels from the cache in about 1 s)...')
         self.loop = loop = SimulationLoop(UVMSModel(self.params), cfg, self._log,
@@ -230,14 +237,23 @@ class UVMSSimNode(Node):
 
     # ------------------------------------------------------------------ outputs
     def _publish_outputs(self, items: Any) -> None:
-        """Publish the loop's serialized outputs (a topic nobody subscribes to costs a count)."""
+        """Publish the loop's serialized outputs to the topics someone subscribes to.
+
+        The subscription counts are looked at every :data:`_COUNT_REFRESH` s of wall time, not
+        per message: a look costs about as much as a third of a publish.
+        """
         publishers = self._out_pubs
-        latched = self._latched
         try:
+            now = time.monotonic()
+            if now >= self._counts_due:
+                latched = self._latched
+                self._subscribed = {t for t, p in publishers.items()
+                                    if t in latched or p.get_subscription_count()}
+                self._counts_due = now + _COUNT_REFRESH
+            subscribed = self._subscribed   # no /clock with node.publish_clock false
             for topic, cdr in items:
-                pub = publishers.get(topic)   # None: /clock with node.publish_clock false
-                if pub is not None and (pub.get_subscription_count() or topic in latched):
-                    pub.publish(cdr)
+                if topic in subscribed:
+                    publishers[topic].publish(cdr)
         except Exception:  # noqa: BLE001 - the context was shut down under the loop
             if rclpy.ok(context=self.context):
                 raise
