@@ -18,6 +18,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from uvms_sim_ros.bench import sensor_cost
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.sensor_kernels import (
@@ -123,3 +124,14 @@ def test_the_compiled_kernel_refuses_arrays_of_the_wrong_size():
     sc[SC_ENC + 7] = f64.size  # one past the end
     assert measure(False, True, x, x, c, s, w, 0, out, 1, 5e-4, f64, u32, sc) == 3
     assert (out == 7.0).all() and not buf.any()
+
+
+def test_the_sensor_cost_benchmark_runs_and_reports(capsys):
+    """``python -m uvms_sim_ros.bench.sensor_cost``: every case, warm and cold (no timing)."""
+    assert sensor_cost.main(['--ticks', '3', '--repeats', '1']) == 0
+    text = capsys.readouterr().out
+    rows = {line.split()[0]: line for line in text.splitlines() if line.strip()}
+    assert set(sensor_cost.CASES) <= set(rows), text
+    assert 'thread CPU us per control period' in text
+    with pytest.raises(SystemExit):
+        sensor_cost.main(['--ticks', '0'])

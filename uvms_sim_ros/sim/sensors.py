@@ -111,20 +111,27 @@ class SensorStream:
         sensors: the validated sensor parameters.
         x0: the initial state (step 0).
         frame_prefix: ``node.frame_prefix`` for the sensor frame ids.
+        compiled: the compiled IMU and encoder path writing into a :class:`MessageBuffer`
+            (the default); False: every sample by the plain-float reference and
+            :class:`SensorEncoder`, the same bytes at a higher cost (for tests and
+            :mod:`uvms_sim_ros.bench.sensor_cost`).
 
     """
 
     def __init__(self, model: UVMSModel, sensors: SensorParams, x0: np.ndarray,
-                 frame_prefix: str = '') -> None:
+                 frame_prefix: str = '', compiled: bool = True) -> None:
         """Build the suite and the encoder; ``topics`` lists the enabled sensors' topics."""
-        self.suite = SensorSuite(model, sensors, x0)
+        self.suite = SensorSuite(model, sensors, x0, compiled=compiled)
         self.encoder = SensorEncoder(frame_prefix)
         self.dt = float(model.params.dt)
         self.topics = tuple(SENSOR_TOPICS[s] for s in self.suite.enabled)
         self._queue: deque[tuple[int, str, bytes]] = deque()
         self.samples = 0
-        self._buffer = MessageBuffer(self.encoder, self.suite)
-        self.suite.set_message_scatter(self._buffer.f64, self._buffer.u32, self._buffer.scatter)
+        self._buffer: MessageBuffer | None = None
+        if compiled:
+            self._buffer = MessageBuffer(self.encoder, self.suite)
+            self.suite.set_message_scatter(self._buffer.f64, self._buffer.u32,
+                                           self._buffer.scatter)
         periods = list(self.suite.period.values())
         self._cycle = math.lcm(*periods) if periods else 1
         self._steps: dict[tuple[int, int], tuple[int, ...]] = {}
@@ -145,16 +152,22 @@ class SensorStream:
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> None:
         """Measure at step k (state x, input u held during the step ending at k); queue it."""
         latency = self.suite.latency
-        imu, enc, others = self.suite.sample_messages(k, x, u)
         q = self._queue
+        buffer = self._buffer
+        if buffer is None:
+            for s in self.suite.sample(k, x, u):
+                topic, data = self.encoder.encode(s, self.dt)
+                q.append((k + latency[s.sensor], topic, data))
+                self.samples += 1
+            return
+        imu, enc, others = self.suite.sample_messages(k, x, u)
         if imu:
-            q.append((k + latency['imu'], self._imu_topic, self._buffer.message('imu')))
+            q.append((k + latency['imu'], self._imu_topic, buffer.message('imu')))
         for s in others:
             topic, data = self.encoder.encode(s, self.dt)
             q.append((k + latency[s.sensor], topic, data))
         if enc:
-            q.append((k + latency['encoders'], self._enc_topic,
-                      self._buffer.message('encoders')))
+            q.append((k + latency['encoders'], self._enc_topic, buffer.message('encoders')))
         self.samples += imu + enc + len(others)
 
     def messages(self, loop: Any, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
