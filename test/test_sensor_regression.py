@@ -135,3 +135,15 @@ def test_the_sensor_cost_benchmark_runs_and_reports(capsys):
     assert 'thread CPU us per control period' in text
     with pytest.raises(SystemExit):
         sensor_cost.main(['--ticks', '0'])
+
+
+def test_the_stream_counts_every_sample_once():
+    """``samples`` counts the messages queued, whichever path made them."""
+    model, sensors, states = _moving_run('defaults', 400)
+    for compiled in (True, False):
+        stream = SensorStream(model, sensors, model.initial_state(), compiled=compiled)
+        queued = 0
+        for k, x, u in states:
+            stream.sample(k, x, u)
+            queued += len(list(stream.messages(SimpleNamespace(step=k), [], 0)))
+        assert stream.samples == queued == 40 + 20 + 2 + 1, compiled

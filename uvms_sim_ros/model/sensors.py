@@ -409,7 +409,8 @@ class SensorSuite:
                 raise RuntimeError('the compiled sensor kernel refused its arrays: a bug')
             self._wj = j + IMU_DRAWS if imu else j
             if sc.size:
-                wrote_imu, wrote_enc = imu and sc[SC_IMU_STAMP] >= 0, enc and sc[SC_ENC_STAMP] >= 0
+                wrote_imu = imu and bool(sc[SC_IMU_STAMP] >= 0)
+                wrote_enc = enc and bool(sc[SC_ENC_STAMP] >= 0)
             if imu and not wrote_imu:
                 vals = self._out.tolist()
         out: list[Sample] = []

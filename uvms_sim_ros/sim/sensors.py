@@ -168,7 +168,7 @@ class SensorStream:
             q.append((k + latency[s.sensor], topic, data))
         if enc:
             q.append((k + latency['encoders'], self._enc_topic, buffer.message('encoders')))
-        self.samples += imu + enc + len(others)
+        self.samples += int(imu) + int(enc) + len(others)
 
     def messages(self, loop: Any, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the queued messages due at the loop's current step (in sample order)."""
