@@ -8,11 +8,12 @@ call per sample step, :func:`measure`, over preallocated arrays: the constants o
 (``c``, :data:`N_CONST` floats, written by :func:`constants`), the noise and encoder state
 (``s``, :data:`N_STATE`), a block of standard normals drawn ahead from the IMU's generator
 (``w``, :data:`~uvms_sim_ros.model.sensors.IMU_DRAWS` per sample from index ``j``) and the
-output ``out`` (:data:`N_OUT`).
+output ``out`` (:data:`N_OUT`); with a scatter ``sc`` also straight into the serialized
+messages (:class:`~uvms_sim_ros.sim.sensors.MessageBuffer`).
 
 Bit for bit the plain-float reference of :mod:`uvms_sim_ros.model.sensors`
-(``SensorSuite(..., compiled=False)``; ``test/test_sensor_regression.py`` and
-``test/test_sensors.py`` compare them): the same IEEE operations in the same order, compiled
+(``SensorSuite(..., compiled=False)``; ``test/test_sensor_regression.py`` compares them and
+a stored stream): the same IEEE operations in the same order, compiled
 WITHOUT fast-math (no contraction to fused multiply-adds, no reassociation). That is also why
 the up axis is written out here rather than taken from the compiled
 :func:`~uvms_sim_ros.model.rotations.rot9`: inlined into a caller, its fast-math lets LLVM
