@@ -31,7 +31,9 @@ def test_repeated_ctrl_c_during_shutdown_is_clean(tmp_path):
     proc, log = start_sim('-p', f'node.record_path:={bag}', tmp_path=tmp_path)
     try:
         deadline = time.monotonic() + WAIT
-        while 'UVMS simulation ready' not in (tmp_path / 'uvms_sim.log').read_text():
+        # 'running' comes after the initial state is recorded: a SIGINT during the start-up
+        # itself would leave nothing but run_info in the bag
+        while 'simulation running' not in (tmp_path / 'uvms_sim.log').read_text():
             assert proc.poll() is None and time.monotonic() < deadline
             time.sleep(0.05)
         sent = 0

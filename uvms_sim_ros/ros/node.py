@@ -198,6 +198,7 @@ class UVMSSimNode(Node):
                         message_class(msgtype), topic,
                         latched_qos if topic in latched else qos)
         self.loop.start()
+        self.get_logger().info(f'simulation running from t = {self.loop.sim_time:g} s')
 
     def stop(self) -> None:
         """Stop the loop and finalize the bag (idempotent)."""
