@@ -40,7 +40,7 @@ import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
-from uvms_sim_ros.model.jit import drop_stale_cache, jit
+from uvms_sim_ros.model.jit import drop_stale_cache, jit, KERNEL_SOURCES
 from uvms_sim_ros.model.kernel_data import KernelArgs
 from uvms_sim_ros.model.model import UVMSModel
 from uvms_sim_ros.model.params import UVMSParams
@@ -288,4 +288,6 @@ class BatchModel:
         return out, s
 
 
-drop_stale_cache([rk4_batch], extra=('batch.py',), stamp_name='uvms_sim_ros.batch_sources.sha256')
+#: the files whose compiled code ends up in :func:`rk4_batch`: the model kernels and this one
+BATCH_SOURCES = KERNEL_SOURCES + ('batch.py',)
+drop_stale_cache([rk4_batch], 'uvms_sim_ros.batch_sources.sha256', BATCH_SOURCES)
