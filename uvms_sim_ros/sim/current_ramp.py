@@ -45,6 +45,11 @@ class CurrentRamp:
         self.slope = np.zeros(3)
         self.rate = np.zeros(3)
 
+    @property
+    def idle(self) -> bool:
+        """Tell whether the current rests at its target and the last period had no rate."""
+        return not self.rate.any() and bool(np.array_equal(self.value, self.target))
+
     def fill(self, u: np.ndarray) -> None:
         """Turn the target current in ``u[U_CURRENT]`` into this period's current and rate.
 

@@ -287,6 +287,8 @@ class SimulationLoop:
     def _apply_pending(self) -> None:
         """Apply the pending input (caller holds ``sim_lock``) and record a change."""
         source = self.intake.apply(self.u_cmd, self.step, self.dt, self.timeout)
+        if source is None and self.ramp.idle and self.model.current.constant:
+            return  # nothing changed: u is last period's row (most periods; keeps ticks cheap)
         u = self.u_cmd.copy()
         self.ramp.fill(u)  # a changed current ramps (sim/current_ramp.py)
         if not self.model.current.constant:  # plus the model's own current (§3.5)
