@@ -47,8 +47,11 @@ class CurrentRamp:
 
     @property
     def idle(self) -> bool:
-        """Tell whether the current rests at its target and the last period had no rate."""
-        return not self.rate.any() and bool(np.array_equal(self.value, self.target))
+        """Tell whether the current rests at its target: the last period had no rate.
+
+        (:meth:`fill` gives a rate whenever the current is not at its target.)
+        """
+        return not self.rate.any()
 
     def fill(self, u: np.ndarray) -> None:
         """Turn the target current in ``u[U_CURRENT]`` into this period's current and rate.
@@ -72,7 +75,7 @@ class CurrentRamp:
     def advance(self) -> None:
         """Move the current to the end of the period just stepped."""
         rate = self.rate
-        if not np.any(rate):
+        if not rate.any():
             return
         end = self.value + rate * self.period
         done = np.abs(self.target - end) <= 1e-12 * np.maximum(1.0, np.abs(self.target))
