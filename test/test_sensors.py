@@ -132,6 +132,55 @@ def test_dvl_without_noise_is_the_velocity_of_its_mount_point(mode):
     assert v[3:6] == (0.0, 0.0, 0.0)
 
 
+def test_dvl_water_track_sees_the_sheared_water_at_its_own_depth(tmp_path):
+    """With a depth profile the water track subtracts V_c + P(z) at the mount point's depth."""
+    (tmp_path / 'p.csv').write_text('z,U,V,W\n-12,0,0,0\n-8,0.4,-0.2,0\n')
+    model, x, u = _moving()
+    sheared = UVMSModel(model.params.replace(current_model='profile',
+                                             current_profile=str(tmp_path / 'p.csv')))
+    r = np.array([0.2, 0.0, -0.5])
+    sensors = _sensors(**NOISE_OFF, **{'dvl.mount_xyz': tuple(r), 'dvl.mode': 'water_track'})
+    uniform = np.array(_one_sample(model, sensors, x, u, 'dvl')[0:3])
+    v = np.array(_one_sample(sheared, sensors, x, u, 'dvl')[0:3])
+    R = quat_to_rot(x[L.Q])
+    z = (x[L.P] + R @ r)[2]
+    shear = np.array([0.4, -0.2, 0.0]) * (z + 12.0) / 4.0  # linear between the knots
+    assert 0.1 < np.linalg.norm(shear) < 0.45
+    np.testing.assert_allclose(v, uniform - R.T @ shear, atol=1e-15)
+
+
+def test_samples_in_a_changing_current_see_the_current_of_their_own_time():
+    """A ramp on cmd/current: the water track uses V_c(t_k), in the loop and offline alike."""
+    sensors = _sensors(**NOISE_OFF, **{'dvl.mode': 'water_track', 'dvl.rate': 100.0,
+                                       'dvl.dropout_probability': 0.0, 'imu.enabled': False,
+                                       'pressure.enabled': False, 'encoders.enabled': False})
+    loop, published = _loop(sensors, current_ramp_time=0.2)
+    states, steps, rows = {}, [], []
+    with loop.sim_lock:
+        loop.intake.submit_current('world', (0.4, 0.0, 0.0))
+        for _ in range(50):
+            steps.append(loop.step)
+            loop.tick()
+            rows.append(loop.u.copy())
+            states[loop.step] = loop.x.copy()
+    recorded = {int.from_bytes(m[4:8], 'little') * 10**9 + int.from_bytes(m[8:12], 'little'): m
+                for t, m in _sensor_messages(published) if t == 'sensors/dvl'}
+    assert len(recorded) == 50
+    enc = SensorEncoder()
+    suite = SensorSuite(loop.model, sensors, loop.x0)
+    held = HeldInput(steps, rows)
+    for k in (20, 60, 200, 400, 1000):  # 2 m/s^2 from step 0 to 0.4 m/s at step 400
+        u = held.at_end(k, loop.dt)
+        assert abs(u[L.IU_CURRENT] - 0.4 * min(1.0, k * loop.dt / 0.2)) < 1e-15
+        mine = enc.encode(suite.sample(k, states[k], u)[0], loop.dt)
+        assert mine == ('sensors/dvl', recorded[round(k * loop.dt * 1e9)]), k
+        if 0 < k < 400:  # the current at the period's start is not the current at t_k
+            assert enc.encode(suite.sample(k, states[k], held.at(k - 1))[0], loop.dt) != mine
+    offline = simulate_sensors(loop.model, sensors, loop.x0, held, 1000)[0]
+    assert [enc.encode(s, loop.dt) for s in offline] == [
+        m for m in _sensor_messages(published) if m[0] == 'sensors/dvl']
+
+
 def test_pressure_without_noise_is_hydrostatic():
     """Pressure = p_atm + rho g depth of the mount point, with the model's rho and g."""
     model, x, u = _moving()
@@ -352,6 +401,34 @@ def test_bag_resimulation_reproduces_every_sensor_message_bit_for_bit(
     out = capsys.readouterr().out
     for name in ('imu_rate', 'imu_accel', 'dvl_velocity', 'pressure', 'encoder_angles'):
         assert name in out
+
+
+def test_sensor_messages_in_a_gauss_markov_current_resimulate_bit_for_bit(tmp_path):
+    """The current changes in every period: each sample's ramped current is re-simulated."""
+    sensors = _sensors(**{'dvl.mode': 'water_track'})
+    cfg = NodeConfig(**{**load_node_defaults().to_dict(), 'real_time_factor': 0.0,
+                        'thread_priority': 0, 'command_timeout': 0.0})
+    model = UVMSModel(load_params(overrides={
+        'current_model': 'gauss_markov', 'current': [0.2, 0.0, 0.0], 'current_seed': 5,
+        'current_gm_sigma_speed': 0.1, 'current_gm_tau': 0.2, 'current_gm_period': 0.02}))
+    published = []
+    loop = SimulationLoop(model, cfg, lambda level, text: None, published.append)
+    loop.streams.append(SensorStream(model, sensors, loop.x0))
+    info = NodeRecording.run_info(model.params.to_dict(), loop.x0, loop.dt, loop.n_steps, '/',
+                                  cfg.to_dict(), 'uvms_sim')
+    info = dataclasses.replace(info, extra={**info.extra, 'sensors': sensors.to_dict()})
+    loop.recording = NodeRecording(str(tmp_path / 'bag'), 'mcap', '/', info,
+                                   lambda level, text: None)
+    loop.recording.register_types(t for s in loop.streams for t in s.topics)
+    with loop.sim_lock:
+        for _ in range(40):
+            loop.tick()
+    loop.recording.close()
+    result = resimulate(open_bag(tmp_path / 'bag'))
+    assert result.max_scaled <= 1e-12
+    assert {c.topic for c in result.sensors} >= {'sensors/imu', 'sensors/dvl'}
+    for c in result.sensors:
+        assert c.samples > 0 and c.identical == c.samples and c.missing == 0, c
 
 
 def test_sensor_params_round_trip_through_run_info_form():

@@ -93,8 +93,9 @@ class GivenDerivative:
     """A stand-in for :class:`UVMSModel`: the real parameters, ``rhs`` from :func:`trajectory`."""
 
     def __init__(self) -> None:
-        """Load the default model parameters."""
+        """Load the default model parameters (a constant current: no current tables)."""
         self.params = load_params()
+        self.current_tables: dict = {}
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Return the x_dot of :func:`trajectory` at the step of time t."""

@@ -37,7 +37,7 @@ from uvms_sim_ros.bag.sensors import sensor_params_of, SensorComparison, SensorR
 from uvms_sim_ros.bag.writer import BagRecorder
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
-from uvms_sim_ros.model.drive import advance, HeldInput, widen_inputs
+from uvms_sim_ros.model.drive import advance, HeldInput, ramped, widen_inputs
 from uvms_sim_ros.model.layout import INPUT_NAMES, NU_INPUT_LEGACY, U_MOTOR
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.outputs import OUTPUT_FIELDS, output_fields, OutputEncoder
@@ -180,6 +180,7 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
     candidates: dict[int, list[tuple[dict[str, dict[str, Any]], np.ndarray]]] = {}
     x = x0.copy()
     u = np.zeros(len(INPUT_NAMES))
+    u_step = 0  # the step from which u holds (its current ramps from there)
     k = 0
     sensor_params = sensor_params_of(info.extra, bag.path)
     sensors = None
@@ -194,7 +195,8 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
         x = advance(model, x, held, k, s, t0, dt)
         k = max(k, s)
         if s in sample_at and sensors is not None:
-            sensors.sample(s, x, u)  # as the loop: at the end of the step, before a reset
+            # as the loop: at the end of the step, before a reset, the current ramped to s
+            sensors.sample(s, x, ramped(u, s - u_step, dt))
         if s not in out_steps and s not in records:
             continue
         cands = []
@@ -202,7 +204,7 @@ def resimulate(bag: BagData, overrides: Mapping[str, Any] | None = None) -> Resi
             cands.append((fields_at(s, x, u), x))
         if s in records:
             for u_rec, source in records[s]:
-                u = u_rec
+                u, u_step = u_rec, s
                 if 'reset' in source.split(','):
                     x = x0.copy()
             if s in out_steps:

@@ -122,6 +122,17 @@ class HeldInput:
             return self.rows[i]
         return ramped(self.rows[i], k - int(self.steps[i]), dt)
 
+    def at_end(self, k: int, dt: float) -> np.ndarray:
+        """Return the input held during step k - 1 with its current ramped to its end, step k.
+
+        What a sample at step k sees (docs/MODEL.md §11): the row of the step that ends at k,
+        its current c + rate (t_k - t_row) at t_k = k dt (docs/MODEL.md §3.4).
+        """
+        i = int(np.searchsorted(self.steps, k - 1, side='right')) - 1
+        if i < 0:
+            return np.zeros(NU_INPUT)
+        return ramped(self.rows[i], k - int(self.steps[i]), dt)
+
     def block(self, k0: int, k1: int, dt: float | None = None) -> np.ndarray:
         """Return the (k1 - k0, NU_INPUT) inputs of steps k0 .. k1 - 1, one row per step.
 

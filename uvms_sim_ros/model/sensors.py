@@ -146,15 +146,24 @@ def _imu_true(x: list[float], xd: list[float], r: list[float], Rs: tuple[float, 
     return tuple(out)
 
 
-def dvl_velocity(x: np.ndarray, u: np.ndarray, r: np.ndarray, water_track: bool) -> np.ndarray:
+def dvl_velocity(x: np.ndarray, u: np.ndarray, r: np.ndarray, water_track: bool,
+                 profile: np.ndarray | None = None) -> np.ndarray:
     """Velocity of the body point r in body coordinates, m/s (eq 11.2).
 
     Over ground (bottom track) v + omega x r; relative to the water (water track)
-    v - R^T V_c + omega x r with the current V_c (world) of the input u.
+    v - R^T (V_c + P(z_r)) + omega x r with the current V_c (world) of the input u and, with
+    a depth ``profile`` ((n, 4) knots z, U, V, W), its shear P at the point's height z_r
+    (docs/MODEL.md §3.6: linear between the knots, held beyond them).
     """
     v = x[L.X_NU:L.X_NU + 3] + np.array(_cross(x[L.X_NU + 3:L.X_NU + 6].tolist(), r.tolist()))
     if water_track:
-        v = v - quat_to_rot(x[L.Q]).T @ u[L.U_CURRENT]
+        R = quat_to_rot(x[L.Q])
+        water = u[L.U_CURRENT]
+        if profile is not None:
+            z = float(x[L.X_POS + 2] + R[2, :] @ r)
+            water = water + np.array([np.interp(z, profile[:, 0], profile[:, 1 + j])
+                                      for j in range(3)])
+        v = v - R.T @ water
     return v
 
 
@@ -346,7 +355,7 @@ class SensorSuite:
         return sorted(steps)
 
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> list[Sample]:
-        """Measure at step k: state x, input u held during the step that ends at k.
+        """Measure at step k: state x, input u of the step that ends at k (current ramped to k).
 
         Returns the samples of the sensors due at k (a DVL dropout gives none).
         """
@@ -457,7 +466,8 @@ class SensorSuite:
         rng = self._rng['dvl']
         w = rng.standard_normal(3)
         lost = rng.random() < block['dropout_probability']
-        v = self._R['dvl'].T @ dvl_velocity(x, u, self._r['dvl'], block['mode'] == 'water_track')
+        v = self._R['dvl'].T @ dvl_velocity(x, u, self._r['dvl'], block['mode'] == 'water_track',
+                                            self.model.current_tables.get('current_profile'))
         sigma = block['noise_floor'] + block['noise_speed_factor'] * float(np.linalg.norm(v))
         if lost:
             return None
@@ -489,7 +499,8 @@ def simulate_sensors(model: UVMSModel, sensors: SensorParams, x0: np.ndarray,
 
     The offline twin of the node's sensor topics: the model is advanced in segments that end at
     the sample steps (as the node's loop does), each sample sees the input held during its
-    last step. Returns the samples in time order and the final state.
+    last step with its current ramped to the sample's time. Returns the samples in time order
+    and the final state.
     """
     suite = SensorSuite(model, sensors, x0)
     x = np.asarray(x0, dtype=float).copy()
@@ -498,6 +509,6 @@ def simulate_sensors(model: UVMSModel, sensors: SensorParams, x0: np.ndarray,
     for s in suite.sample_steps(0, int(k_end)):
         x = advance(model, x, held, k, s, t0, model.params.dt)
         k = s
-        samples.extend(suite.sample(s, x, held.at(s - 1)))
+        samples.extend(suite.sample(s, x, held.at_end(s, model.params.dt)))
     x = advance(model, x, held, k, int(k_end), t0, model.params.dt)
     return samples, x

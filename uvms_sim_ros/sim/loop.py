@@ -254,9 +254,10 @@ class SimulationLoop:
             return
         self.ramp.advance()
         if samplers:
-            for k, xk in states:
+            for k, xk in states:  # the input of the step ending at k, current ramped to k
+                uk = ramped(self.u, k - self.step, self.dt)
                 for sampler in samplers:
-                    sampler.sample(k, xk, self.u)
+                    sampler.sample(k, xk, uk)
         self.x = x
         self.step += self.n_steps
         self.intake.step = self.step
