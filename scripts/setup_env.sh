@@ -153,10 +153,11 @@ fi
 
 say "compiling the model kernels once into the numba cache (about 10 s; later starts: under 1 s)"
 (cd / && "$PY" -c 'import numpy as np
-from uvms_sim_ros.model import UVMSModel, load_params
+from uvms_sim_ros.model import INPUT_NAMES, UVMSModel, load_params
 m = UVMSModel(load_params())
-x = m.step(m.initial_state(), np.zeros(11), 0.0)
-m.outputs(0.0, x, np.zeros(11))') || say "WARNING: kernel warm-up failed (they compile on first use)"
+u = np.zeros(len(INPUT_NAMES))
+x = m.step(m.initial_state(), u, 0.0)
+m.outputs(0.0, x, u)') || say "WARNING: kernel warm-up failed (they compile on first use)"
 
 say "done: $("$PY" --version 2>&1) in $VENV"
 say "  rclpy $("$PY" -m pip show ros-jazzy-rclpy 2>/dev/null | sed -n 's/^Version: //p')," \
