@@ -412,7 +412,12 @@ def main(args: list[str] | None = None) -> int:
     finally:
         _stopping(node)
         node.stop()
-        executor.shutdown(timeout_sec=1.0)
+        # take the node's callbacks out of the executor before it shuts down: rclpy's
+        # EventsExecutor aborts the process ("Destroying callback manager with callbacks
+        # remaining") if it is destroyed with some left, as when a 1 s shutdown timed out
+        # on a loaded machine
+        executor.remove_node(node)
+        executor.shutdown(timeout_sec=10.0)
         node.destroy_node()
         rclpy.try_shutdown()
         for sig in (signal.SIGINT, signal.SIGTERM):  # nothing left to interrupt: no -2 exit
