@@ -289,12 +289,18 @@ def test_reset_restores_initial_state(make_sim):
     n = c.count['odom']
     resp = c.call(c.reset, Trigger.Request())
     assert resp.success, resp.message
-    wait_until(lambda: c.count['odom'] > n, what='odom of the reset state')
-    # paused: the reset's messages are the last ones; wait until both have arrived
+    # paused: the reset publishes at the paused time, the stamp of the last messages before
+    # it, some of which may still be in flight; so wait for the reset's content itself
     t_reset = h.sim.sim_time
-    wait_until(lambda: stamp_s(c.last['odom'].header.stamp) == pytest.approx(t_reset)
-               and stamp_s(c.last['joint_states'].header.stamp) == pytest.approx(t_reset)
-               and c.count['odom'] > n, what='odom and joint_states of the reset state')
+
+    def reset_arrived():
+        odom, js = c.last['odom'], c.last['joint_states']
+        p = odom.pose.pose.position
+        return (c.count['odom'] > n and stamp_s(odom.header.stamp) == pytest.approx(t_reset)
+                and stamp_s(js.header.stamp) == pytest.approx(t_reset)
+                and (p.x, p.y, p.z) == (0.0, 0.0, 0.0)
+                and list(js.position[:2]) == pytest.approx([math.pi / 2, 0.0]))
+    wait_until(reset_arrived, what='odom and joint_states of the reset state')
     odom, js = c.last['odom'], c.last['joint_states']
     p, q = odom.pose.pose.position, odom.pose.pose.orientation
     assert (p.x, p.y, p.z) == (0.0, 0.0, 0.0)
@@ -306,7 +312,8 @@ def test_reset_restores_initial_state(make_sim):
     assert stamp_s(odom.header.stamp) >= t_before - 1e-9, 'simulation time never goes back'
     # the commands were cleared: stepping from the reset state leaves the vehicle at rest
     assert c.call(c.step, Trigger.Request()).success
-    wait_until(lambda: c.count['odom'] > n + 1, what='odom after a step')
+    wait_until(lambda: stamp_s(c.last['odom'].header.stamp) > t_reset + 1e-9,
+               what='odom after a step')
     assert abs(c.last['odom'].pose.pose.position.x) < 1e-6
 
 
