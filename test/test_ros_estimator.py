@@ -2,15 +2,15 @@
 # SPDX-License-Identifier: Apache-2.0
 """The example estimator against the simulator over DDS: the estimate follows the truth."""
 
+import functools
 import math
 import os
 import threading
-import time
 
+import dds_helpers
 from geometry_msgs.msg import PoseWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -26,20 +26,8 @@ DOMAIN = 140 + os.getpid() % 40
 DURATION = 2.0  # s of simulation time
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init(domain_id=DOMAIN)
-    yield
-    rclpy.try_shutdown()
-
-
-def wait_until(cond, what):
-    deadline = time.monotonic() + WAIT
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.005)
-    raise AssertionError(f'timed out after {WAIT} s waiting for {what}')
+ros_context = dds_helpers.ros_context_fixture(DOMAIN)
+wait_until = functools.partial(dds_helpers.wait_until, timeout=WAIT)
 
 
 def ns(stamp):

@@ -6,11 +6,12 @@ Each test starts a :class:`UVMSSimNode` (mostly at real_time_factor 0, as fast a
 client node in one executor spinning in a background thread; every wait is bounded.
 """
 
+import functools
 import math
 import os
 import threading
-import time
 
+import dds_helpers
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -19,7 +20,6 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -40,20 +40,8 @@ WAIT = 15.0  # s, upper bound of every wait
 DOMAIN = 100 + os.getpid() % 40
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init(domain_id=DOMAIN)
-    yield
-    rclpy.try_shutdown()
-
-
-def wait_until(cond, timeout=WAIT, what='condition'):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.005)
-    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+ros_context = dds_helpers.ros_context_fixture(DOMAIN)
+wait_until = functools.partial(dds_helpers.wait_until, timeout=WAIT)
 
 
 def stamp_s(stamp):

@@ -2,13 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The node's sensor topics over DDS: types, frames, simulation-time stamps, rates, errors."""
 
+import functools
 import os
 import threading
-import time
 
+import dds_helpers
 from geometry_msgs.msg import TwistWithCovarianceStamped
 import pytest
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -24,20 +24,8 @@ TOPICS = {'sensors/imu': Imu, 'sensors/dvl': TwistWithCovarianceStamped,
           'sensors/pressure': FluidPressure, 'sensors/encoders': JointState}
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init(domain_id=DOMAIN)
-    yield
-    rclpy.try_shutdown()
-
-
-def wait_until(cond, what):
-    deadline = time.monotonic() + WAIT
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.005)
-    raise AssertionError(f'timed out after {WAIT} s waiting for {what}')
+ros_context = dds_helpers.ros_context_fixture(DOMAIN)
+wait_until = functools.partial(dds_helpers.wait_until, timeout=WAIT)
 
 
 def test_sensor_topics_are_published_at_their_rates_with_simulation_stamps():
