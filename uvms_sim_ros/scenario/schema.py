@@ -86,7 +86,7 @@ PLOT_KEYS = ('quantities', 'hysteresis', 'separate')
 CHECK_META = ('name', 'expect', 'because')
 
 
-def _at(mapping: Any, key: Any, source: str) -> str:
+def at(mapping: Any, key: Any, source: str) -> str:
     """Return a ``file:line: `` prefix for ``key`` in ``mapping`` (falls back to the file)."""
     loc = where(mapping, key) if key is not None else ''
     if not loc:
@@ -108,7 +108,7 @@ def _number(mapping: Any, key: str, source: str, ctx: str, *, positive: bool = F
         need = 'a finite number > 0' if positive else 'a finite number'
         hint = ' (write floats with a dot, e.g. 1.0e-4: YAML 1.1 reads 1e-4 as text)' \
             if isinstance(value, str) else ''
-        raise ConfigError(f'{_at(mapping, key, source)}{ctx}{key} = {value!r}: expected {need}'
+        raise ConfigError(f'{at(mapping, key, source)}{ctx}{key} = {value!r}: expected {need}'
                           f'{hint}')
     return value
 
@@ -117,21 +117,21 @@ def _text(mapping: Any, key: str, source: str, ctx: str, default: str | None = N
     """Return mapping[key] as a string (numbers are accepted and converted)."""
     if key not in mapping:
         if default is None:
-            raise ConfigError(f'{_at(mapping, None, source)}{ctx}missing key {key!r}')
+            raise ConfigError(f'{at(mapping, None, source)}{ctx}missing key {key!r}')
         return default
     value = mapping[key]
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
-        raise ConfigError(f'{_at(mapping, key, source)}{ctx}{key} = {value!r}: expected text')
+        raise ConfigError(f'{at(mapping, key, source)}{ctx}{key} = {value!r}: expected text')
     return str(value)
 
 
-def _check_keys(mapping: Any, allowed: tuple, source: str, ctx: str) -> None:
+def check_keys(mapping: Any, allowed: tuple, source: str, ctx: str) -> None:
     """Reject keys of ``mapping`` that are not in ``allowed``, naming key, file and line."""
     if not isinstance(mapping, Mapping):
         raise ConfigError(f'{source}: {ctx}expected a mapping, got {mapping!r}')
     for key in mapping:
         if key not in allowed:
-            raise ConfigError(f'{_at(mapping, key, source)}{ctx}unknown key {key!r}'
+            raise ConfigError(f'{at(mapping, key, source)}{ctx}unknown key {key!r}'
                               f'{suggest(str(key), allowed)}; expected one of {list(allowed)}')
 
 
@@ -234,13 +234,13 @@ def _inputs(raw: Any, source: str, ctx: str, channels: tuple) -> dict:
     """Validate an ``inputs`` mapping: channel -> Profile."""
     if raw is None:
         return {}
-    _check_keys(raw, channels, source, f'{ctx}inputs: ')
+    check_keys(raw, channels, source, f'{ctx}inputs: ')
     out = {}
     for ch, spec in raw.items():
         try:
             out[ch] = profile_from_mapping(spec)
         except ConfigError as exc:
-            raise ConfigError(f'{_at(raw, ch, source)}{ctx}inputs.{ch}: {exc}') from exc
+            raise ConfigError(f'{at(raw, ch, source)}{ctx}inputs.{ch}: {exc}') from exc
     return out
 
 
@@ -248,7 +248,7 @@ def _initial(raw: Any, source: str, ctx: str) -> dict:
     """Validate an ``initial`` mapping: state key -> tuple of floats of the right length."""
     if raw is None:
         return {}
-    _check_keys(raw, tuple(INITIAL_KEYS), source, f'{ctx}initial: ')
+    check_keys(raw, tuple(INITIAL_KEYS), source, f'{ctx}initial: ')
     out = {}
     for key, value in raw.items():
         length, unit, desc = INITIAL_KEYS[key]
@@ -257,7 +257,7 @@ def _initial(raw: Any, source: str, ctx: str) -> dict:
             isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
             for v in vals)
         if not good:
-            raise ConfigError(f'{_at(raw, key, source)}{ctx}initial.{key} = {value!r}: '
+            raise ConfigError(f'{at(raw, key, source)}{ctx}initial.{key} = {value!r}: '
                               f'expected {length} finite number(s) in {unit} ({desc})')
         out[key] = tuple(float(v) for v in vals)
     return out
@@ -272,13 +272,13 @@ def _overrides(raw: Any, source: str, ctx: str, validate: Callable) -> dict:
                           f'names, got {raw!r}')
     for key, value in raw.items():
         if key not in SCHEMA_BY_NAME:
-            raise ConfigError(f'{_at(raw, key, source)}{ctx}overrides: unknown model parameter '
+            raise ConfigError(f'{at(raw, key, source)}{ctx}overrides: unknown model parameter '
                               f'{key!r}{suggest(str(key), SCHEMA_BY_NAME)}; the names are those '
                               f'of docs/PARAMETERS.md')
         try:
             validate({key: value})
         except ConfigError as exc:
-            raise ConfigError(f'{_at(raw, key, source)}{ctx}overrides.{key}: {exc}') from exc
+            raise ConfigError(f'{at(raw, key, source)}{ctx}overrides.{key}: {exc}') from exc
     return dict(raw)
 
 
@@ -286,28 +286,28 @@ def _plot(raw: Any, source: str) -> PlotSpec:
     """Validate the ``plot`` mapping."""
     if raw is None:
         return PlotSpec()
-    _check_keys(raw, PLOT_KEYS, source, 'plot: ')
+    check_keys(raw, PLOT_KEYS, source, 'plot: ')
     quantities = raw.get('quantities', [])
     if not isinstance(quantities, list):
-        raise ConfigError(f'{_at(raw, "quantities", source)}plot.quantities = {quantities!r}: '
+        raise ConfigError(f'{at(raw, "quantities", source)}plot.quantities = {quantities!r}: '
                           f'expected a list of names out of {list(QUANTITIES)}')
     for q in quantities:
         if q not in QUANTITIES:
-            raise ConfigError(f'{_at(raw, "quantities", source)}plot.quantities: {q!r} '
+            raise ConfigError(f'{at(raw, "quantities", source)}plot.quantities: {q!r} '
                               f'unknown{suggest(str(q), QUANTITIES)}; expected names out of '
                               f'{list(QUANTITIES)}')
     hyst = raw.get('hysteresis', False)
     if not isinstance(hyst, bool):
-        raise ConfigError(f'{_at(raw, "hysteresis", source)}plot.hysteresis = {hyst!r}: '
+        raise ConfigError(f'{at(raw, "hysteresis", source)}plot.hysteresis = {hyst!r}: '
                           f'expected true or false')
     separate = raw.get('separate', [])
     if not isinstance(separate, list) or any(q not in quantities for q in separate):
-        raise ConfigError(f'{_at(raw, "separate", source)}plot.separate = {separate!r}: '
+        raise ConfigError(f'{at(raw, "separate", source)}plot.separate = {separate!r}: '
                           f'expected a list of names out of plot.quantities {quantities}')
     try:
         return PlotSpec(tuple(quantities), hyst, tuple(separate))
     except ConfigError as exc:
-        raise ConfigError(f'{_at(raw, None, source)}{exc}') from exc
+        raise ConfigError(f'{at(raw, None, source)}{exc}') from exc
 
 
 def _checks(raw: Any, source: str, variant_names: tuple, registry: Mapping) -> tuple:
@@ -322,23 +322,23 @@ def _checks(raw: Any, source: str, variant_names: tuple, registry: Mapping) -> t
                               f'{sorted(registry)}), got {item!r}')
         name = item['name']
         if name not in registry:
-            raise ConfigError(f'{_at(item, "name", source)}check name {name!r} unknown'
+            raise ConfigError(f'{at(item, "name", source)}check name {name!r} unknown'
                               f'{suggest(str(name), list(registry))}; '
                               f'expected one of {sorted(registry)}')
         params = {k: v for k, v in item.items() if k not in CHECK_META}
         expect = item.get('expect', 'pass')
         if expect not in ('pass', 'fail'):
-            raise ConfigError(f'{_at(item, "expect", source)}check {name}: expect = {expect!r}:'
+            raise ConfigError(f'{at(item, "expect", source)}check {name}: expect = {expect!r}:'
                               f" expected 'pass' or 'fail'")
         because = _text(item, 'because', source, f'check {name}: ', '')
         if expect == 'fail' and not because.strip():
-            raise ConfigError(f'{_at(item, "expect", source)}check {name}: expect: fail needs '
+            raise ConfigError(f'{at(item, "expect", source)}check {name}: expect: fail needs '
                               f"'because', the reason the model does not reproduce the claim")
         try:
             registry[name].validate(params, variant_names)
         except ConfigError as exc:
             bad = getattr(exc, 'key', None)
-            raise ConfigError(f'{_at(item, bad, source)}check {name}: {exc}') from exc
+            raise ConfigError(f'{at(item, bad, source)}check {name}: {exc}') from exc
         out.append(CheckSpec(str(name), MappingProxyType(params), str(expect),
                              ' '.join(because.split())))
     return tuple(out)
@@ -352,23 +352,23 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
     bad value (the model's ``load_params``); ``check_registry`` maps check names to objects
     with ``validate(params, variant_names)``.
     """
-    _check_keys(raw, TOP_KEYS, source, '')
+    check_keys(raw, TOP_KEYS, source, '')
     name = _text(raw, 'name', source, '', default_name)
     if not _NAME_RE.match(name):
-        raise ConfigError(f'{_at(raw, "name", source)}name = {name!r}: expected letters, digits '
+        raise ConfigError(f'{at(raw, "name", source)}name = {name!r}: expected letters, digits '
                           f'and _ . = + -')
     preset = _text(raw, 'preset', source, '', 'default')
     if preset not in PRESETS:
-        raise ConfigError(f'{_at(raw, "preset", source)}preset = {preset!r}: expected one of '
+        raise ConfigError(f'{at(raw, "preset", source)}preset = {preset!r}: expected one of '
                           f'{list(PRESETS)}')
     for key in ('duration', 'output_rate'):
         if key not in raw:
-            raise ConfigError(f'{_at(raw, None, source)}missing key {key!r}')
+            raise ConfigError(f'{at(raw, None, source)}missing key {key!r}')
     duration = _number(raw, 'duration', source, '', positive=True)
     rate = _number(raw, 'output_rate', source, '', positive=True)
     dt = _number(raw, 'dt', source, '', positive=True) if raw.get('dt') is not None else None
     if dt is not None and dt * rate > 1.0 + 1e-12:
-        raise ConfigError(f'{_at(raw, "dt", source)}dt = {dt} s: longer than the output period '
+        raise ConfigError(f'{at(raw, "dt", source)}dt = {dt} s: longer than the output period '
                           f'1/output_rate = {1.0 / rate} s')
 
     def validate_with_preset(mapping: Mapping) -> None:
@@ -380,22 +380,22 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
 
     raw_variants = raw.get('variants') or [{'name': 'base', 'label': name}]
     if not isinstance(raw_variants, list):
-        raise ConfigError(f'{_at(raw, "variants", source)}variants: expected a list of '
+        raise ConfigError(f'{at(raw, "variants", source)}variants: expected a list of '
                           f'mappings with keys {list(VARIANT_KEYS)}')
     variants = []
     for i, rv in enumerate(raw_variants):
         ctx = f'variants[{i}]: '
-        _check_keys(rv, VARIANT_KEYS, source, ctx)
+        check_keys(rv, VARIANT_KEYS, source, ctx)
         vname = _text(rv, 'name', source, ctx)
         if not _NAME_RE.match(vname):
-            raise ConfigError(f'{_at(rv, "name", source)}{ctx}name = {vname!r}: expected '
+            raise ConfigError(f'{at(rv, "name", source)}{ctx}name = {vname!r}: expected '
                               f'letters, digits and _ . = + -')
         over = dict(base_over)
         over.update(_overrides(rv.get('overrides'), source, ctx, validate_with_preset))
         try:
             validate_with_preset(over)
         except ConfigError as exc:
-            raise ConfigError(f'{_at(rv, "overrides", source)}{ctx}merged overrides: {exc}') \
+            raise ConfigError(f'{at(rv, "overrides", source)}{ctx}merged overrides: {exc}') \
                 from exc
         inputs = dict(base_inputs)
         inputs.update(_inputs(rv.get('inputs'), source, ctx, channels))
@@ -403,11 +403,11 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
         init.update(_initial(rv.get('initial'), source, ctx))
         show = rv.get('plot', True)
         if not isinstance(show, bool):
-            raise ConfigError(f'{_at(rv, "plot", source)}{ctx}plot = {show!r}: expected true '
+            raise ConfigError(f'{at(rv, "plot", source)}{ctx}plot = {show!r}: expected true '
                               f'or false')
         style = _text(rv, 'style', source, ctx, '')
         if style and style not in LINE_STYLES:
-            raise ConfigError(f'{_at(rv, "style", source)}{ctx}style = {style!r}: expected one '
+            raise ConfigError(f'{at(rv, "style", source)}{ctx}style = {style!r}: expected one '
                               f'of {list(LINE_STYLES)}')
         variants.append(Variant(vname, _text(rv, 'label', source, ctx, vname),
                                 MappingProxyType(over), MappingProxyType(inputs),
@@ -415,7 +415,7 @@ def scenario_from_mapping(raw: Any, *, source: str, default_name: str, channels:
     names = tuple(v.name for v in variants)
     if len(set(names)) != len(names):
         dup = [n for n in names if names.count(n) > 1][0]
-        raise ConfigError(f'{_at(raw, "variants", source)}variants: duplicate name {dup!r}')
+        raise ConfigError(f'{at(raw, "variants", source)}variants: duplicate name {dup!r}')
     plot = _plot(raw.get('plot'), source)
     checks = _checks(raw.get('check'), source, names, check_registry)
     return Scenario(name=name, title=_text(raw, 'title', source, '', name),

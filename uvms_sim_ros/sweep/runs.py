@@ -29,14 +29,13 @@ from typing import Any
 
 import numpy as np
 from uvms_sim_ros.config.spec import suggest
-from uvms_sim_ros.config.yaml_io import where
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import INPUT_NAMES
 from uvms_sim_ros.model.params import PARAM_SCHEMA
-from uvms_sim_ros.scenario.schema import INITIAL_KEYS
+from uvms_sim_ros.scenario.schema import at, check_keys, INITIAL_KEYS
 import yaml
 
-__all__ = ['Axis', 'DISTRIBUTIONS', 'MODES', 'Run', 'at', 'parse_axis', 'plain',
+__all__ = ['Axis', 'DISTRIBUTIONS', 'MODES', 'Run', 'parse_axis', 'plain',
            'plan_runs', 'run_scenario_text']
 
 MODES = ('grid', 'list', 'random')
@@ -47,15 +46,6 @@ _INITIAL_PARAMS = {'position': 'position0', 'euler': 'euler0', 'alpha': 'alpha0'
                    'viv_phase': 'viv_phase0'}
 _KEY_RE = re.compile(r'^(?:(initial|inputs)\.)?([A-Za-z_][A-Za-z0-9_]*)'
                      r'(?:\.([A-Za-z_][A-Za-z0-9_]*))?(?:\[(\d+)\])?$')
-
-
-def at(mapping: Any, key: Any, source: str) -> str:
-    """Return a ``file:line: `` prefix for ``key`` of ``mapping`` (else its first line)."""
-    loc = where(mapping, key) if key is not None else ''
-    lines = getattr(mapping, 'lines', None)
-    if not loc and lines:
-        loc = f'{source}:{min(lines.values())}'
-    return f'{loc or source}: '
 
 
 def plain(value: Any) -> Any:
@@ -247,11 +237,7 @@ def plan_runs(raw_sweep: Any, source: str, seed: int) -> tuple[str, tuple, tuple
         return mode, axes, tuple(runs), {}
     if not isinstance(body, Mapping):
         raise ConfigError(f'{here}: sweep.random: expected {{samples: n, parameters: {{...}}}}')
-    for k in body:
-        if k not in ('samples', 'parameters'):
-            raise ConfigError(f'{at(body, k, source)}sweep.random: unknown key {k!r}'
-                              f"{suggest(str(k), ('samples', 'parameters'))}; expected "
-                              "['samples', 'parameters']")
+    check_keys(body, ('samples', 'parameters'), source, 'sweep.random: ')
     n = body.get('samples')
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise ConfigError(f'{at(body, "samples", source)}sweep.random.samples = {n!r}: '

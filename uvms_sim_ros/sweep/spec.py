@@ -24,8 +24,7 @@ from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import load_params
 from uvms_sim_ros.scenario.checks import STATS
 from uvms_sim_ros.scenario.loader import loads_scenario, resolve
-from uvms_sim_ros.scenario.schema import Scenario
-from uvms_sim_ros.sweep.runs import at as _at
+from uvms_sim_ros.scenario.schema import at, check_keys, Scenario
 from uvms_sim_ros.sweep.runs import plain, plan_runs, run_scenario_text
 import yaml
 
@@ -106,22 +105,18 @@ def _metrics(raw: Any, source: str, variant_names: Sequence[str], default: str) 
         ctx = f'metrics[{i}]'
         if not isinstance(m, Mapping):
             raise ConfigError(f'{source}: {ctx}: expected a mapping with keys {list(METRIC_KEYS)}')
-        for k in m:
-            if k not in METRIC_KEYS:
-                raise ConfigError(f'{_at(m, k, source)}{ctx}: unknown key {k!r}'
-                                  f'{suggest(str(k), METRIC_KEYS)}; expected one of '
-                                  f'{list(METRIC_KEYS)}')
+        check_keys(m, METRIC_KEYS, source, f'{ctx}: ')
         variant = str(m.get('variant', default))
         for key in ('variant', 'reference'):
             if key in m and str(m[key]) not in variant_names:
-                raise ConfigError(f'{_at(m, key, source)}{ctx}.{key} = {m[key]!r}: the scenario '
+                raise ConfigError(f'{at(m, key, source)}{ctx}.{key} = {m[key]!r}: the scenario '
                                   f'has no such variant{suggest(str(m[key]), variant_names)}; '
                                   f'variants are {list(variant_names)}')
         if 'rms_deviation' in m:
             qs = m['rms_deviation']
             qs = qs if isinstance(qs, list) else [qs]
             if 'reference' not in m:
-                raise ConfigError(f'{_at(m, "rms_deviation", source)}{ctx}: rms_deviation needs '
+                raise ConfigError(f'{at(m, "rms_deviation", source)}{ctx}: rms_deviation needs '
                                   'a reference variant (reference: <name>)')
             name = str(m.get('name', f'rms_dev_{"_".join(map(str, qs))}'))
             out.append(Metric(name, 'rms_deviation', '', tuple(map(str, qs)), variant,
@@ -129,15 +124,15 @@ def _metrics(raw: Any, source: str, variant_names: Sequence[str], default: str) 
         elif 'stat' in m:
             stat = m['stat']
             if stat not in STATS:
-                raise ConfigError(f'{_at(m, "stat", source)}{ctx}.stat = {stat!r}'
+                raise ConfigError(f'{at(m, "stat", source)}{ctx}.stat = {stat!r}'
                                   f'{suggest(str(stat), STATS)}: expected one of {list(STATS)}')
             if 'quantity' not in m:
-                raise ConfigError(f'{_at(m, "stat", source)}{ctx}: stat needs a quantity')
+                raise ConfigError(f'{at(m, "stat", source)}{ctx}: stat needs a quantity')
             q = str(m['quantity'])
             out.append(Metric(str(m.get('name', f'{stat}_{q}')), 'stat', str(stat), (q,),
                               variant, ''))
         else:
-            raise ConfigError(f'{_at(m, None, source)}{ctx}: expected stat + quantity or '
+            raise ConfigError(f'{at(m, None, source)}{ctx}: expected stat + quantity or '
                               'rms_deviation + reference')
     names = [m.name for m in out]
     dup = [n for n in names if names.count(n) > 1]
@@ -157,27 +152,23 @@ def _plots(raw: Any, source: str, metric_names: Sequence[str], axis_keys: Sequen
         ctx = f'plots[{i}]'
         if not isinstance(p, Mapping):
             raise ConfigError(f'{source}: {ctx}: expected a mapping with keys {list(PLOT_KEYS)}')
-        for k in p:
-            if k not in PLOT_KEYS:
-                raise ConfigError(f'{_at(p, k, source)}{ctx}: unknown key {k!r}'
-                                  f'{suggest(str(k), PLOT_KEYS)}; expected one of '
-                                  f'{list(PLOT_KEYS)}')
+        check_keys(p, PLOT_KEYS, source, f'{ctx}: ')
         metric = str(p.get('metric', ''))
         if metric not in metric_names:
-            raise ConfigError(f'{_at(p, "metric", source)}{ctx}.metric = {metric!r}'
+            raise ConfigError(f'{at(p, "metric", source)}{ctx}.metric = {metric!r}'
                               f'{suggest(metric, metric_names)}: expected one of '
                               f'{list(metric_names)}')
         for key in ('x', 'y'):
             if key in p and str(p[key]) not in axis_keys:
-                raise ConfigError(f'{_at(p, key, source)}{ctx}.{key} = {p[key]!r}'
+                raise ConfigError(f'{at(p, key, source)}{ctx}.{key} = {p[key]!r}'
                                   f'{suggest(str(p[key]), axis_keys)}: expected a sweep key, '
                                   f'one of {list(axis_keys)}')
         if 'y' in p and 'x' not in p:
-            raise ConfigError(f'{_at(p, "y", source)}{ctx}: y needs an x')
+            raise ConfigError(f'{at(p, "y", source)}{ctx}: y needs an x')
         log = p.get('log', [])
         log = log if isinstance(log, list) else [log]
         if any(v not in ('x', 'y') for v in log):
-            raise ConfigError(f'{_at(p, "log", source)}{ctx}.log = {log!r}: expected a list '
+            raise ConfigError(f'{at(p, "log", source)}{ctx}.log = {log!r}: expected a list '
                               "of 'x', 'y'")
         out.append(PlotRequest(metric, str(p.get('x', '')), str(p.get('y', '')), tuple(log)))
     return tuple(out)
@@ -192,7 +183,7 @@ def _names(raw: Mapping, key: str, source: str, variant_names: Sequence[str]) ->
     value = value if isinstance(value, list) else [value]
     for v in value:
         if str(v) not in variant_names:
-            raise ConfigError(f'{_at(raw, key, source)}{key}: {v!r} is not a variant of the '
+            raise ConfigError(f'{at(raw, key, source)}{key}: {v!r} is not a variant of the '
                               f'scenario{suggest(str(v), variant_names)}; variants are '
                               f'{list(variant_names)}')
     return [str(v) for v in value]
@@ -205,10 +196,7 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
     source = str(p)
     if not isinstance(raw, Mapping):
         raise ConfigError(f'{source}: expected a mapping with keys {list(TOP_KEYS)}')
-    for k in raw:
-        if k not in TOP_KEYS:
-            raise ConfigError(f'{_at(raw, k, source)}unknown key {k!r}{suggest(str(k), TOP_KEYS)}'
-                              f'; expected one of {list(TOP_KEYS)}')
+    check_keys(raw, TOP_KEYS, source, '')
     for k in ('scenario', 'sweep'):
         if k not in raw:
             raise ConfigError(f'{source}: missing key {k!r}')
@@ -218,7 +206,7 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
         scn_path = resolve(local if local.suffix in ('.yaml', '.yml') and local.is_file()
                            else scn_ref)
     except ConfigError as exc:
-        raise ConfigError(f'{_at(raw, "scenario", source)}scenario: {exc}') from exc
+        raise ConfigError(f'{at(raw, "scenario", source)}scenario: {exc}') from exc
     raw_scn = load_yaml(scn_path)
     scenario = loads_scenario(yaml.safe_dump(plain(raw_scn), sort_keys=False),
                               source=str(scn_path), default_name=scn_path.stem)
@@ -227,16 +215,16 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
         vnames = ['base']
     seed = raw.get('seed', 0)
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise ConfigError(f'{_at(raw, "seed", source)}seed = {seed!r}: expected an integer >= 0')
+        raise ConfigError(f'{at(raw, "seed", source)}seed = {seed!r}: expected an integer >= 0')
     if duration is None and 'duration' in raw:
         duration = raw['duration']
         if not isinstance(duration, (int, float)) or isinstance(duration, bool) \
                 or not (math.isfinite(duration) and duration > 0):
-            raise ConfigError(f'{_at(raw, "duration", source)}duration = {duration!r}: '
+            raise ConfigError(f'{at(raw, "duration", source)}duration = {duration!r}: '
                               'expected a number > 0 (s)')
     checks = raw.get('checks', False)
     if not isinstance(checks, bool):
-        raise ConfigError(f'{_at(raw, "checks", source)}checks = {checks!r}: expected true or '
+        raise ConfigError(f'{at(raw, "checks", source)}checks = {checks!r}: expected true or '
                           'false')
     run_names = _names(raw, 'variants', source, vnames)
     apply_to = _names(raw, 'apply_to', source, vnames)
@@ -255,7 +243,7 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
     apply_to = apply_to or keep
     name = str(raw.get('name', p.stem))
     if not _NAME_RE.match(name):
-        raise ConfigError(f'{_at(raw, "name", source)}name = {name!r}: expected letters, digits '
+        raise ConfigError(f'{at(raw, "name", source)}name = {name!r}: expected letters, digits '
                           'and _ . = + - (it names the output directory)')
     mode, axes, runs, relative = plan_runs(raw['sweep'], source, seed)
     plots = _plots(raw.get('plots'), source, [m.name for m in metrics], [a.key for a in axes])
@@ -272,7 +260,7 @@ def load_sweep(path: str | Path, duration: float | None = None) -> SweepSpec:
             why = str(exc)
             if why.startswith(_RUN_SOURCE):  # a line of the generated text means nothing here
                 why = why.split(': ', 1)[-1]
-            raise ConfigError(f'{_at(raw, "sweep", source)}sweep: run {run.index} ({values}) '
+            raise ConfigError(f'{at(raw, "sweep", source)}sweep: run {run.index} ({values}) '
                               f'is not a valid scenario: {why}') from exc
         texts.append(text)
     return SweepSpec(name=name, source=source, scenario=scenario, mode=mode, axes=axes,
