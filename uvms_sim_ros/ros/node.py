@@ -362,7 +362,11 @@ def _stopping(node: UVMSSimNode) -> None:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``."""
+    """Console script ``uvms_sim``: run the node until Ctrl-C, SIGTERM or ``node.duration``.
+
+    Returns 2 for bad arguments or configuration; after a run it ends the process itself
+    (``os._exit``: 0, or 1 if the loop failed) once the node and the bag are closed.
+    """
     argv = sys.argv[1:] if args is None else list(args)
     if argv[:1] in (['-h'], ['--help']):
         print(USAGE)
@@ -412,17 +416,23 @@ def main(args: list[str] | None = None) -> int:
     finally:
         _stopping(node)
         node.stop()
-        # take the node's callbacks out of the executor before it shuts down: rclpy's
-        # EventsExecutor aborts the process ("Destroying callback manager with callbacks
-        # remaining") if it is destroyed with some left, as when a 1 s shutdown timed out
-        # on a loaded machine
+        # the bag is final: nothing left to interrupt (no -2 exit), and no signal may queue
+        # work into the executor while it is torn down: rclpy's EventsExecutor aborts the
+        # process ("Destroying callback manager with callbacks remaining") when destroyed
+        # with callbacks left, as under a burst of Ctrl-C on a loaded machine
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
         executor.remove_node(node)
         executor.shutdown(timeout_sec=10.0)
         node.destroy_node()
         rclpy.try_shutdown()
-        for sig in (signal.SIGINT, signal.SIGTERM):  # nothing left to interrupt: no -2 exit
-            signal.signal(sig, signal.SIG_IGN)
-    return 1 if node.loop.failed is not None else 0
+    rc = 1 if node.loop.failed is not None else 0
+    # Everything is closed: leave without tearing the interpreter down, where destroying the
+    # EventsExecutor can still abort the process after a burst of signals (exit -6 instead
+    # of 0, with the bag already finalized).
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(rc)
 
 
 if __name__ == '__main__':
