@@ -238,3 +238,34 @@ def test_node_hard_kill_bag_readable(tmp_path, ros_domain):
     assert np.all(np.diff(data.clock.t) > 0)
     result = resim.resimulate(data)                     # what was saved is consistent
     assert result.max_scaled <= 1e-9
+
+
+def test_node_run_resimulates_bit_for_bit_in_a_new_process(tmp_path):
+    """A uvms_sim run that compiled the kernels re-simulates exactly where they come cached.
+
+    The user's path in two processes: the node compiles the kernels into an empty numba cache
+    and records a changing current with IMU and DVL; uvms_bag_resim, a new process, loads the
+    kernels from that cache. Every sensor message must be identical byte for byte and every
+    state exact (tolerance 0). Fast-math reassociation broke this: the compiled and the cached
+    code then differ in the last bit (docs/MODEL.md §9, 'Reproducibility').
+    """
+    env = dict(_env(), NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+    bag = tmp_path / 'bag'
+    current = ['-p', 'model.current_model:=gauss_markov', '-p', 'model.current:=[0.1, 0.0, 0.0]',
+               '-p', 'model.current_gm_sigma_speed:=0.05', '-p', 'model.current_gm_tau:=0.5']
+    args = [_script('uvms_sim'), '--ros-args', *current,
+            '-p', 'node.demo:=true', '-p', 'node.duration:=1.0',
+            '-p', 'node.real_time_factor:=0.0', '-p', 'sensors.imu.enabled:=true',
+            '-p', 'sensors.dvl.enabled:=true', '-p', 'sensors.dvl.rate:=20.0',
+            '-p', f'node.record_path:={bag}']
+    sim = subprocess.run(args, env=env, capture_output=True, text=True, timeout=STARTUP,
+                         check=False)
+    assert sim.returncode == 0, sim.stderr[-2000:]
+    check = subprocess.run([_script('uvms_bag_resim'), str(bag), '--check', '--tol', '0'],
+                           env=env, capture_output=True, text=True, timeout=STARTUP,
+                           check=False)
+    assert check.returncode == 0, check.stdout[-3000:] + check.stderr[-2000:]
+    lines = {ln.split()[0]: ln for ln in check.stdout.splitlines() if ln.startswith('sensors/')}
+    for topic, n in (('sensors/imu', 200), ('sensors/dvl', 20)):
+        assert f'{n} messages, {n} identical byte for byte' in lines[topic], check.stdout
+    assert check.stdout.rstrip().endswith(': reproduced'), check.stdout

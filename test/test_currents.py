@@ -102,10 +102,9 @@ def test_a_constant_current_gives_the_results_of_the_constant_current_arithmetic
         x = model.step_seq(x, us, 2.0)
         out += [x, model.output_row(3.0, x, u), model.rhs(3.0, x, u)]
     # computed before the rate columns existed, with freshly compiled kernels and with kernels
-    # loaded from numba's disk cache. Like for like (fresh against fresh, cached against
-    # cached) the results are equal bit for bit; but numba's compiled and cached code, and
-    # code compiled in different orders, differ at 1e-14 (contracted multiply-adds), so the
-    # suite, whose cache state it does not control, holds them to 1e-12
+    # loaded from numba's disk cache, when the kernels' fast-math still reassociated sums:
+    # the two then differed at 1e-14, and today's kernels (no reassociation) differ from both
+    # in the last bits, so the stored results hold to 1e-12
     refs = np.load(Path(__file__).parent / 'resources' / 'constant_current_states.npy')
     got = np.concatenate(out)
     assert min(float(np.abs(ref - got).max()) for ref in refs) <= 1e-12

@@ -271,7 +271,7 @@ def test_kernels_without_the_nrt_option_give_identical_results(tmp_path):
 
     A subprocess hides the option before importing the kernels (fresh numba cache) and steps
     the default preset for 0.2 s; the result must equal this process's to rounding (fast-math
-    lets LLVM order the sums differently in the two builds: 1 ulp here).
+    lets LLVM contract the multiply-adds of the two builds differently: 1 ulp here).
     """
     model = UVMSModel(load_params(overrides={'current': [0.03, 0.02, 0.0]}))
     x0 = model.initial_state()

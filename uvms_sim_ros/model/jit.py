@@ -8,7 +8,10 @@ Every compiled function of the model (:mod:`~uvms_sim_ros.model.rotations`,
 :mod:`~uvms_sim_ros.model.kernels`) is decorated with :data:`jit`:
 
 * fast-math without 'nnan'/'ninf': a NaN or inf survives to the divergence check of
-  ``kernels.rk4_n``, which reports it by status code (never by returning NaN);
+  ``kernels.rk4_n``, which reports it by status code (never by returning NaN); and without
+  'reassoc': with it, freshly compiled and disk-cached kernels ordered sums differently and
+  a run did not re-simulate bit for bit in another process (docs/MODEL.md §9,
+  'Reproducibility'), while the other flags give the speed;
 * ``nogil``: a caller's other Python threads (the node's executor) run while the model steps;
 * no numba runtime (``_nrt=False`` where numba has it): the kernels allocate nothing, and
   numba's atomic reference counting of every array argument had taken 28 % of a step;
@@ -29,8 +32,9 @@ import numpy as np
 
 __all__ = ['INDEX', 'KERNEL_SOURCES', 'Mat3', 'Vec3', 'Vec6', 'drop_stale_cache', 'jit']
 
-#: fast-math without 'nnan'/'ninf': NaN and inf must survive so divergence is detected
-FASTMATH = {'reassoc', 'contract', 'arcp', 'nsz', 'afn'}
+#: fast-math without 'nnan'/'ninf' (NaN and inf must survive so divergence is detected) and
+#: without 'reassoc' (compiled and cached code must give the same bits)
+FASTMATH = {'contract', 'arcp', 'nsz', 'afn'}
 
 
 def without_runtime() -> dict[str, bool]:
