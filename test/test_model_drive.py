@@ -1,15 +1,15 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The zero-order-hold driver, the period check and the kernel cache guard (drive, jit)."""
+"""The zero-order-hold driver, the stepper, the period check and the kernel cache guard."""
 
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from uvms_sim_ros.errors import ConfigError
+from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import jit, load_params, UVMSModel
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
-from uvms_sim_ros.model.layout import NU_INPUT
+from uvms_sim_ros.model.layout import NU_INPUT, U_CURRENT_RATE
 
 
 def test_steps_per_period_accepts_whole_multiples_only():
@@ -81,3 +81,36 @@ def test_the_digest_covers_every_kernel_source(tmp_path):
         path.write_bytes(original + b'\n')
         assert jit.sources_digest(src) != real, name
         path.write_bytes(original)
+
+
+def test_stepper_gives_the_bits_of_the_checking_model_methods():
+    """Stepper.step_n, rhs and output_row equal UVMSModel's, on full rows and on fallbacks."""
+    model = UVMSModel(load_params(overrides={'current': [0.05, 0.0, 0.0]}))
+    stepper = model.stepper()
+    x = model.initial_state()
+    u = model.full_input(np.array([8.0, 0.0, 2.0, 0.0, 0.3, 0.0, 0.05, -0.02]))
+    u[U_CURRENT_RATE] = [0.01, 0.0, 0.0]
+    for k in range(3):  # the workspace is reused: each call from the same scratch
+        got = stepper.step_n(x, u, 0.01 * k, 0.0005, 20)
+        np.testing.assert_array_equal(got, model.step_n(x, u, 0.01 * k, 0.0005, 20))
+        assert got is not x
+        x = got
+    np.testing.assert_array_equal(stepper.rhs(0.3, x, u), model.rhs(0.3, x, u))
+    np.testing.assert_array_equal(stepper.output_row(0.3, x, u), model.output_row(0.3, x, u))
+    # not a plain full row: handed to the checking methods (an actuator row, a list)
+    act = u[:8].copy()
+    np.testing.assert_array_equal(stepper.step_n(x, act, 0.0, 0.0005, 5),
+                                  model.step_n(x, act, 0.0, 0.0005, 5))
+    np.testing.assert_array_equal(stepper.rhs(0.0, x.tolist(), act), model.rhs(0.0, x, act))
+    with pytest.raises(ValueError, match='state must have shape'):
+        stepper.step_n(x[:5], u, 0.0, 0.0005, 1)
+
+
+def test_stepper_raises_divergence_with_the_bad_state_for_a_nonfinite_input():
+    """A NaN the stepper does not check for still ends as a DivergenceError, never a NaN state."""
+    model = UVMSModel(load_params())
+    u = np.zeros(NU_INPUT)
+    u[0] = float('nan')
+    with pytest.raises(DivergenceError) as info:  # NaN forces: M(alpha) fails its pivot
+        model.stepper().step_n(model.initial_state(), u, 0.0, 0.0005, 3)
+    assert info.value.state_name and info.value.time == 0.0

@@ -101,6 +101,10 @@ class GivenDerivative:
         """Return the x_dot of :func:`trajectory` at the step of time t."""
         return trajectory(int(round(t / self.params.dt)), self.params.dt)[1]
 
+    def stepper(self) -> GivenDerivative:
+        """Return itself: the suite's per-thread ``rhs`` is this ``rhs`` (UVMSModel.stepper)."""
+        return self
+
 
 class _LoopStep:
     step = 0

@@ -26,7 +26,7 @@ from uvms_sim_ros.model.kernel_data import build_kernel_params, initial_state
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import quat_to_rot, rot_y
 
-__all__ = ['Outputs', 'UVMSModel', 'end_effector_body']
+__all__ = ['Outputs', 'Stepper', 'UVMSModel', 'end_effector_body']
 
 
 # ---- outputs ----------------------------------------------------------------------------
@@ -92,6 +92,13 @@ def _raise_on_status(status: int, t: float) -> None:
     if status != 0:
         raise DivergenceError(state_name='M(alpha)', time=t,
                               message=f'mass matrix not positive definite at t = {t:g} s')
+
+
+def _raise_on_step_status(status: int, idx: int, t: float, out: np.ndarray) -> None:
+    """Raise the exception of rk4_n's nonzero status: 1 names the bad state ``idx``."""
+    if status == 1:
+        raise DivergenceError(state_name=L.STATE_NAMES[idx], time=t, value=float(out[idx]))
+    _raise_on_status(status, t)
 
 
 class UVMSModel:
@@ -214,9 +221,8 @@ class UVMSModel:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)
         status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out, np.empty(K.N_WORK))
-        if status == 1:
-            raise DivergenceError(state_name=L.STATE_NAMES[idx], time=tf, value=float(out[idx]))
-        _raise_on_status(status, tf)
+        if status:
+            _raise_on_step_status(status, idx, tf, out)
         return out
 
     def step(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None) -> np.ndarray:
@@ -294,3 +300,73 @@ class UVMSModel:
                 pt = origins[n] + rot_y(gamma) @ self.kp.hsl[2 * n + k, :3]
                 e -= self.kp.hsl[2 * n + k, 3] * float((pos + R @ pt)[2])
         return e
+
+    def stepper(self) -> Stepper:
+        """Return a :class:`Stepper` of this model for one thread's repeated calls."""
+        return Stepper(self)
+
+
+class Stepper:
+    """RK4 steps and right-hand sides of one model for ONE thread, without per-call overhead.
+
+    The node's loop steps one model every control period, several times when sensors sample
+    inside the period, and evaluates the right-hand side for each IMU sample. Its inputs were
+    checked when they arrived (commands are validated on intake), so this skips the shape and
+    finiteness checks of :meth:`UVMSModel.step_n` and reuses one workspace instead of
+    allocating one per call: about a fifth less CPU per tick with cold caches
+    (``python -m uvms_sim_ros.bench.sensor_cost``). The same kernels with the same arguments:
+    the same bits as ``step_n`` and ``rhs``. A non-finite input is not rejected here; it
+    reaches the kernels' divergence check and raises DivergenceError like a diverging state.
+
+    ``x`` must be a C-contiguous float64 (NX,) state and ``u`` a C-contiguous float64 full
+    input row (NU_INPUT,); anything else is handed to the checking methods of the model.
+    Not thread-safe: the workspace is shared by the calls (use one Stepper per thread).
+    """
+
+    def __init__(self, model: UVMSModel) -> None:
+        """Bind the kernel data of ``model`` and allocate the workspace."""
+        self.model = model
+        self._kp = model.kp
+        self._work = np.empty(K.N_WORK)
+        self._mass = np.empty((10, 10))
+        self._aux = np.empty(12)
+
+    @staticmethod
+    def _plain(x: np.ndarray, u: np.ndarray) -> bool:
+        return (type(x) is np.ndarray and type(u) is np.ndarray and x.shape == (L.NX,)
+                and u.shape == (L.NU_INPUT,) and x.dtype == np.float64
+                and u.dtype == np.float64 and x.flags.c_contiguous and u.flags.c_contiguous)
+
+    def step_n(self, x: np.ndarray, u: np.ndarray, t: float, dt: float, n: int) -> np.ndarray:
+        """Advance n >= 0 RK4 steps of ``dt`` > 0 with the row ``u`` held; returns a new state.
+
+        Raises DivergenceError as :meth:`UVMSModel.step_n`.
+        """
+        if not self._plain(x, u):
+            return self.model.step_n(x, u, t, dt, n)
+        out = np.empty(L.NX)
+        status, idx, tf = K.rk4_n(*self._kp, x, u.reshape(1, L.NU_INPUT), t, dt, n, out,
+                                  self._work)
+        if status:
+            _raise_on_step_status(status, idx, tf, out)
+        return out
+
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """dx/dt = f(t, x, u) as :meth:`UVMSModel.rhs` (docs/MODEL.md §2-§6)."""
+        if not self._plain(x, u):
+            return self.model.rhs(t, x, u)
+        xd = np.empty(L.NX)
+        status = K.rhs_eval(*self._kp, float(t), x, u, xd, self._mass, self._aux, self._work)
+        if status:
+            _raise_on_status(status, float(t))
+        return xd
+
+    def output_row(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """All reported quantities at (t, x) under u, as :meth:`UVMSModel.output_row`."""
+        if not self._plain(x, u):
+            return self.model.output_row(t, x, u)
+        row = np.empty(len(L.OUTPUT_COLUMNS))
+        status = K.output_row(*self._kp, float(t), x, u, row, self._work)
+        if status:
+            _raise_on_status(status, float(t))
+        return row

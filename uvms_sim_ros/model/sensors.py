@@ -300,6 +300,8 @@ class SensorSuite:
                  compiled: bool = True) -> None:
         """Derive periods, mounts and noise processes; nothing is sampled yet."""
         self.model = model
+        #: x_dot of the compiled path's IMU samples (a suite samples from one thread)
+        self._stepper = model.stepper()
         self.params = sensors
         p = model.params
         self.dt = float(p.dt)
@@ -397,7 +399,7 @@ class SensorSuite:
         due = [s for s in self.enabled if k % self.period[s] == 0]
         if not due:
             return False, False, []
-        xdot = self.model.rhs(k * self.dt, x, u) if 'imu' in due else None
+        xdot = self._stepper.rhs(k * self.dt, x, u) if 'imu' in due else None
         return self._sample_compiled(k, x, u, xdot, due, self._sc)
 
     def _sample_compiled(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any,

@@ -44,14 +44,16 @@ class CurrentRamp:
         self.target = self.value.copy()
         self.slope = np.zeros(3)
         self.rate = np.zeros(3)
+        self._moving = False
 
     @property
     def idle(self) -> bool:
         """Tell whether the current rests at its target: the last period had no rate.
 
-        (:meth:`fill` gives a rate whenever the current is not at its target.)
+        (:meth:`fill` gives a rate whenever the current is not at its target.) A flag kept
+        by :meth:`fill`, not a look at the rate: the loop asks every control period.
         """
-        return not self.rate.any()
+        return not self._moving
 
     def fill(self, u: np.ndarray) -> None:
         """Turn the target current in ``u[U_CURRENT]`` into this period's current and rate.
@@ -69,13 +71,14 @@ class CurrentRamp:
         remaining = self.target - self.value
         last = np.abs(remaining) <= np.abs(self.slope) * self.period * (1.0 + 1e-12)
         self.rate = np.where(last, remaining / self.period, self.slope)
+        self._moving = bool(self.rate.any())
         u[U_CURRENT] = self.value
         u[U_CURRENT_RATE] = self.rate
 
     def advance(self) -> None:
         """Move the current to the end of the period just stepped."""
         rate = self.rate
-        if not rate.any():
+        if not self._moving:
             return
         end = self.value + rate * self.period
         done = np.abs(self.target - end) <= 1e-12 * np.maximum(1.0, np.abs(self.target))

@@ -95,6 +95,8 @@ class SimulationLoop:
                  on_status: Callable[[StatusReport], None] = lambda report: None) -> None:
         """Set up the state at x(0), the intake and the pacer (the thread is not started)."""
         self.model = model
+        #: the model's stepping for this loop's ticks (all under ``sim_lock``: one thread)
+        self.stepper = model.stepper()
         self.cfg = cfg
         self.log = log
         self.publish = publish
@@ -107,6 +109,8 @@ class SimulationLoop:
         self.x = self.x0.copy()
         self.step = 0  # physics step counter k: t = k dt
         self.u = np.zeros(len(INPUT_NAMES))
+        #: whether ``u`` has a current rate (then each piece of a period ramps its current)
+        self.u_rate = False
         #: the commanded input (its current is the ramp's target); ``u`` is what is stepped
         self.u_cmd = np.zeros(len(INPUT_NAMES))
         self.ramp = CurrentRamp(cfg.current_ramp_time, self.period, model.params.current)
@@ -247,15 +251,15 @@ class SimulationLoop:
             if samplers:
                 x, states = self._advance_sampled(samplers)
             else:
-                x = self.model.step_n(self.x, self.u, self.step * self.dt, self.dt,
-                                      self.n_steps)
+                x = self.stepper.step_n(self.x, self.u, self.step * self.dt, self.dt,
+                                        self.n_steps)
         except DivergenceError as exc:
             self._on_divergence(exc)
             return
         self.ramp.advance()
         if samplers:
             for k, xk in states:  # the input of the step ending at k, current ramped to k
-                uk = ramped(self.u, k - self.step, self.dt)
+                uk = ramped(self.u, k - self.step, self.dt) if self.u_rate else self.u
                 for sampler in samplers:
                     sampler.sample(k, xk, uk)
         self.x = x
@@ -275,14 +279,18 @@ class SimulationLoop:
         has succeeded (a divergence leaves no half-sampled period behind).
         """
         k0, n, dt, u = self.step, self.n_steps, self.dt, self.u
-        steps = sorted({k for s in samplers for k in s.sample_steps(k0, n)})
+        if len(samplers) == 1:
+            steps = samplers[0].sample_steps(k0, n)  # increasing, without repeats
+        else:
+            steps = sorted({k for s in samplers for k in s.sample_steps(k0, n)})
+        step_n, rate = self.stepper.step_n, self.u_rate
         x, k, states = self.x, k0, []
         for ks in steps:
-            x = self.model.step_n(x, ramped(u, k - k0, dt), k * dt, dt, ks - k)
+            x = step_n(x, ramped(u, k - k0, dt) if rate else u, k * dt, dt, ks - k)
             k = ks
             states.append((k, x))
         if k < k0 + n:
-            x = self.model.step_n(x, ramped(u, k - k0, dt), k * dt, dt, k0 + n - k)
+            x = step_n(x, ramped(u, k - k0, dt) if rate else u, k * dt, dt, k0 + n - k)
         return x, states
 
     def _apply_pending(self) -> None:
@@ -299,6 +307,7 @@ class SimulationLoop:
         if source is None and not np.array_equal(u, self.u):
             source = 'current_ramp'
         self.u = u
+        self.u_rate = bool(u[U_CURRENT_RATE].any())
         if source is not None and self.recording is not None:
             self.recording.applied_input(self.t_ns(), self.step, self.dt, self.u, source)
 
@@ -309,7 +318,7 @@ class SimulationLoop:
         against ~5-15 us for rclpy's conversion).
         """
         t_ns = self.t_ns()
-        row = self.model.output_row(self.step * self.dt, self.x, self.u).tolist()
+        row = self.stepper.output_row(self.step * self.dt, self.x, self.u).tolist()
         data = self.encoder.serialize(row, self.u[U_MOTOR], t_ns)
         items = list(zip(OUTPUT_ORDER, data))
         for stream in self.streams:
