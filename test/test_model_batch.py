@@ -119,6 +119,37 @@ def test_reset_status_lets_a_failed_system_step_again():
         assert np.array_equal(x[0], UVMSModel(p).step_n(x0[0], u, 0.0, n=5))
 
 
+def test_actuator_only_inputs_take_each_systems_own_current_as_step_n_does():
+    """(8,), (B, 8) and (B, m, 8) inputs: each system's current completes them, bit for bit."""
+    params = [load_params(overrides={'current': [0.05, 0.0, 0.0]}),
+              load_params(overrides={'current_model': 'gauss_markov', 'current': [0.2, 0.0, 0.0],
+                                     'current_seed': 3, 'current_gm_tau': 0.5,
+                                     'current_gm_sigma_speed': 0.1,
+                                     'current_gm_period': 0.005}),
+              load_params(overrides={'current': [0.0, -0.1, 0.0]})]
+    models = [UVMSModel(p) for p in params]
+    act = _inputs(3)[:, :L.NU_ACTUATOR]
+    with BatchModel(params, threads=2) as batch:
+        x0 = batch.initial_states()
+        got, status = batch.step_n(x0, act, 0.1, None, 20)
+        assert status.ok().all()
+        for b, model in enumerate(models):
+            np.testing.assert_array_equal(got[b], model.step_n(x0[b], act[b], 0.1, None, 20))
+        assert not np.array_equal(got[0], got[2]), 'each system ran in its own current'
+        got, _ = batch.step_n(x0, act[0], 0.0, None, 7)   # one row for all
+        for b, model in enumerate(models):
+            np.testing.assert_array_equal(got[b], model.step_n(x0[b], act[0], 0.0, None, 7))
+        seq = np.repeat(act[:, None, :], 12, axis=1)
+        seq[:, :, 7] = np.sin(np.arange(12) * 0.3) * 0.02          # one row per step
+        got, _ = batch.step_n(x0, seq, 0.2, None, 12)
+        for b, model in enumerate(models):
+            np.testing.assert_array_equal(got[b], model.step_seq(x0[b], seq[b], 0.2))
+        bad = act.copy()
+        bad[2, 3] = np.inf
+        with pytest.raises(ValueError, match=f'input {L.INPUT_NAMES[3]} of system 2'):
+            batch.step_n(x0, bad, 0.0)
+
+
 def test_bad_arguments_are_rejected_by_name():
     p = load_params()
     with BatchModel([p, p], threads=2) as batch:

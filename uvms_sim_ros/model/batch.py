@@ -233,10 +233,42 @@ class BatchModel:
         self.status.state_index[:] = -1
         self.status.time[:] = 0.0
 
-    def _inputs(self, u: np.ndarray) -> np.ndarray:
+    def _actuator_rows(self, u: np.ndarray, t: float, h: float, n: int) -> np.ndarray | None:
+        """Return actuator-only inputs completed with each system's own current, else None.
+
+        (8,) or (B, 8) held over the n steps, or (B, m, 8) one row per step, as
+        ``UVMSModel.step_n`` and ``step_seq`` complete them (docs/MODEL.md §3.3): a held
+        row in a constant current is one row, in a current that changes one row per step.
+        One Python call per system: the full rows of ``INPUT_NAMES`` are the fast form.
+        """
+        na = L.NU_ACTUATOR
+        if u.shape == (na,):
+            u = np.broadcast_to(u, (self.size, na))
+        if u.shape == (self.size, na):
+            held = all(m.current.constant for m in self.models) or n < 1
+            u = u.reshape(self.size, 1, na) if held else np.repeat(u[:, None, :], n, axis=1)
+        elif not (u.ndim == 3 and u.shape[0] == self.size and u.shape[2] == na
+                  and u.shape[1] > 0):
+            return None
+        self._check_finite(u)
+        return np.stack([m.current.rows(u[b], t, h) for b, m in enumerate(self.models)])
+
+    @staticmethod
+    def _check_finite(u: np.ndarray) -> None:
+        bad = np.argwhere(~np.isfinite(u))
+        if bad.size:
+            b, k, j = (int(v) for v in bad[0])
+            raise ValueError(f'input {L.INPUT_NAMES[j]} of system {b} at row {k} = '
+                             f'{u[b, k, j]!r} is not finite')
+
+    def _inputs(self, u: np.ndarray, t: float, h: float, n: int) -> np.ndarray:
         """Return u as a C-contiguous (B, m, NU_INPUT) array, checking shape and finiteness."""
         u = np.asarray(u, dtype=float)
         nu = L.NU_INPUT
+        if u.shape[-1:] == (L.NU_ACTUATOR,):
+            rows = self._actuator_rows(u, t, h, n)
+            if rows is not None:
+                return rows
         if u.shape == (nu,):
             u = np.broadcast_to(u, (self.size, 1, nu))
         elif u.shape == (self.size, nu):
@@ -244,12 +276,9 @@ class BatchModel:
         elif not (u.ndim == 3 and u.shape[0] == self.size and u.shape[2] == nu
                   and u.shape[1] > 0):
             raise ValueError(f'inputs must have shape ({nu},), ({self.size}, {nu}) or '
-                             f'({self.size}, m, {nu}) {tuple(L.INPUT_NAMES)}, got {u.shape}')
-        bad = np.argwhere(~np.isfinite(u))
-        if bad.size:
-            b, k, j = (int(v) for v in bad[0])
-            raise ValueError(f'input {L.INPUT_NAMES[j]} of system {b} at row {k} = '
-                             f'{u[b, k, j]!r} is not finite')
+                             f'({self.size}, m, {nu}) {tuple(L.INPUT_NAMES)}, or the same '
+                             f'with the {L.NU_ACTUATOR} actuators only, got {u.shape}')
+        self._check_finite(u)
         return np.ascontiguousarray(u)
 
     def step_n(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None,
@@ -257,18 +286,21 @@ class BatchModel:
         """Advance every system not failed by n RK4 steps of ``dt``; return (new x, status).
 
         x: (B, NX). u: (NU_INPUT,) for all, (B, NU_INPUT) per system, or (B, m, NU_INPUT)
-        input rows per system (step k holds row min(k, m - 1)). Failed systems keep their
-        state and status; nothing raises for a diverging system (see :attr:`status`).
+        input rows per system (step k holds row min(k, m - 1)); or the same shapes with the
+        NU_ACTUATOR = 8 actuators only, which each system completes with its own current as
+        ``UVMSModel.step_n`` does (a few µs of Python per system and call). Failed systems
+        keep their state and status; nothing raises for a diverging system (see
+        :attr:`status`).
         """
         x = np.ascontiguousarray(x, dtype=float)
         if x.shape != (self.size, L.NX):
             raise ValueError(f'states must have shape ({self.size}, {L.NX}), got {x.shape}')
-        us = self._inputs(u)
         h = self.dt_default if dt is None else float(dt)
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f'step dt = {dt!r} s must be positive and finite')
         if n < 0:
             raise ValueError(f'number of steps n = {n} must be >= 0')
+        us = self._inputs(u, float(t), h, int(n))
         out = np.empty_like(x)
         a = self.args
         s = self.status
