@@ -9,7 +9,7 @@ import pytest
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.model.currents import current_source
+from uvms_sim_ros.model.currents import ConstantCurrent, current_source, CurrentSource
 from uvms_sim_ros.model.rotations import quat_to_rot
 from uvms_sim_ros.scenario.loader import loads_scenario
 from uvms_sim_ros.scenario.runner import run_scenario
@@ -267,3 +267,14 @@ def test_fixed_base_arm_is_pushed_along_an_accelerating_current():
     stairs[:, L.U_CURRENT_RATE] = 0.0
     still = model.step_seq(model.initial_state(), stairs, 0.0)
     assert abs(still[L.X_ALPHA] - model.params.alpha0[0]) < 1e-12
+
+
+def test_the_constant_currents_rows_equal_the_general_rows():
+    """ConstantCurrent.rows (one template) gives the rows of the time-grid path, bit for bit."""
+    source = ConstantCurrent((0.03, -0.02, 0.01))
+    act = np.arange(24.0).reshape(3, 8) * 0.1
+    np.testing.assert_array_equal(source.rows(act, 0.25, 0.0005),
+                                  CurrentSource.rows(source, act, 0.25, 0.0005))
+    np.testing.assert_array_equal(source.rows(act[0], 0.0, 0.0005),
+                                  CurrentSource.rows(source, act[0], 0.0, 0.0005))
+    assert source.rows(act[0], 0.0, 0.0005).shape == (1, L.NU_INPUT)

@@ -87,6 +87,21 @@ class ConstantCurrent(CurrentSource):
         """Return the constant current at every time in ``t``."""
         return np.broadcast_to(self.current, (np.size(t), 3)).copy()
 
+    def rows(self, actuators: np.ndarray, t0: float, dt: float) -> np.ndarray:
+        """Return the actuator rows with this current and no rate (:meth:`CurrentSource.rows`).
+
+        Filled from one template row: ``UVMSModel.step_n`` with 8 values calls this once per
+        call, and the general path's time grid cost about 10 µs of it.
+        """
+        act = np.asarray(actuators, dtype=float)
+        if act.ndim == 1:
+            act = act.reshape(1, -1)
+        out = np.empty((act.shape[0], NU_INPUT))
+        out[:, :NU_ACTUATOR] = act
+        out[:, U_CURRENT] = self.current
+        out[:, U_CURRENT_RATE] = 0.0
+        return out
+
     def deviation(self, k0: int, n: int, dt: float, mean: np.ndarray) -> np.ndarray:
         """Return zeros: the node's command current is the whole current."""
         return np.zeros(6)
