@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from uvms_sim_ros.errors import ConfigError, DivergenceError
 from uvms_sim_ros.model import jit, load_params, UVMSModel
+from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model.drive import advance, HeldInput, steps_per_period
 from uvms_sim_ros.model.layout import NU_INPUT, U_CURRENT_RATE
 
@@ -104,6 +105,10 @@ def test_stepper_gives_the_bits_of_the_checking_model_methods():
     np.testing.assert_array_equal(stepper.rhs(0.0, x.tolist(), act), model.rhs(0.0, x, act))
     with pytest.raises(ValueError, match='state must have shape'):
         stepper.step_n(x[:5], u, 0.0, 0.0005, 1)
+    # integer times and numpy step counts reuse the compiled kernel (no second signature)
+    signatures = len(K.rk4_n.signatures)
+    stepper.step_n(x, u, 0, 0.0005, np.int32(2))
+    assert len(K.rk4_n.signatures) == signatures
 
 
 def test_stepper_raises_divergence_with_the_bad_state_for_a_nonfinite_input():

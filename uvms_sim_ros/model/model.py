@@ -345,8 +345,8 @@ class Stepper:
         if not self._plain(x, u):
             return self.model.step_n(x, u, t, dt, n)
         out = np.empty(L.NX)
-        status, idx, tf = K.rk4_n(*self._kp, x, u.reshape(1, L.NU_INPUT), t, dt, n, out,
-                                  self._work)
+        status, idx, tf = K.rk4_n(*self._kp, x, u.reshape(1, L.NU_INPUT), float(t), float(dt),
+                                  int(n), out, self._work)
         if status:
             _raise_on_step_status(status, idx, tf, out)
         return out
