@@ -278,3 +278,41 @@ def test_the_constant_currents_rows_equal_the_general_rows():
     np.testing.assert_array_equal(source.rows(act[0], 0.0, 0.0005),
                                   CurrentSource.rows(source, act[0], 0.0, 0.0005))
     assert source.rows(act[0], 0.0, 0.0005).shape == (1, L.NU_INPUT)
+
+
+@pytest.mark.parametrize('model', [0.004, 0.1, 'table'])
+def test_step_n_with_actuators_in_a_changing_current_is_step_seq_of_held_rows(model, tmp_path):
+    """The fast path of step_n(u[:8]) gives the bits of step_seq over the tiled actuator rows.
+
+    Gauss-Markov knots every 4 ms (each call crosses knots) and 0.1 s (most calls lie between
+    two knots, the one-interval lookup), and a table.
+    """
+    table = tmp_path / 'table.csv'
+    table.write_text('t,U,V,W\n0,0.0,0,0\n0.013,0.2,0.05,0\n1,0.1,-0.1,0.01\n')
+    over = ({'current_model': 'gauss_markov', 'current': [0.2, 0.0, 0.0], 'current_seed': 4,
+             'current_gm_period': model, 'current_gm_sigma_speed': 0.1}
+            if model != 'table' else {'current_model': 'table', 'current_table': str(table)})
+    m = UVMSModel(load_params(overrides=over))
+    x = m.initial_state()
+    u = np.array([5.0, 0.0, 1.0, 0.0, 0.2, 0.0, 0.05, 0.02])
+    for t0 in (0.0, 0.0035, 0.01):   # inside one knot interval and across knots
+        np.testing.assert_array_equal(m.step_n(x, u, t0, None, 20),
+                                      m.step_seq(x, np.tile(u, (20, 1)), t0))
+    with pytest.raises(ValueError, match='time t = nan'):
+        m.step_n(x, u, float('nan'), None, 2)
+    with pytest.raises(ValueError, match='dt'):
+        m.step_n(x, u, 0.0, float('nan'), 2)
+    bad = u.copy()
+    bad[6] = np.inf
+    with pytest.raises(ValueError, match=f'input {L.INPUT_NAMES[6]}'):
+        m.step_n(x, bad, 0.0, None, 2)
+
+
+def test_grid_values_equal_values_on_the_grid():
+    """The one-interval lookup of a knot current gives the bits of the general interpolation."""
+    source = current_source(load_params(overrides={
+        'current_model': 'gauss_markov', 'current': [0.2, 0.0, 0.0], 'current_gm_period': 0.1}))
+    for t0, n in ((0.0, 21), (0.0905, 21), (0.35, 201), (1.0, 1)):
+        grid = t0 + 0.0005 * np.arange(n)
+        np.testing.assert_array_equal(source.grid_values(t0, 0.0005, n), source.values(grid))
+    assert source.grid_values(0.0, 0.0005, 0).shape == (0, 3)

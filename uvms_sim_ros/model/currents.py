@@ -60,11 +60,15 @@ class CurrentSource:
         n = act.shape[0]
         out = np.zeros((n, NU_INPUT))
         out[:, :NU_ACTUATOR] = act
-        v = self.values(t0 + dt * np.arange(n + 1))
+        v = self.grid_values(t0, dt, n + 1)
         out[:, U_CURRENT] = v[:-1]
         if not self.constant:
             out[:, U_CURRENT_RATE] = (v[1:] - v[:-1]) / dt
         return out
+
+    def grid_values(self, t0: float, dt: float, count: int) -> np.ndarray:
+        """Return V_c at the ``count`` times t0 + k dt (dt > 0), as :meth:`values` there."""
+        return self.values(t0 + dt * np.arange(count))
 
     def deviation(self, k0: int, n: int, dt: float, mean: np.ndarray) -> np.ndarray:
         """Return (6,): V_c(t0) - mean and the secant rate over the n steps from step k0.
@@ -136,6 +140,22 @@ class _Knots(CurrentSource):
         v = self.knots(int(j.max()) + 2)
         f = (s - j)[:, None]
         return v[j] + f * (v[j + 1] - v[j])
+
+    def grid_values(self, t0: float, dt: float, count: int) -> np.ndarray:
+        """Return :meth:`values` at t0 + k dt, k < count; one knot interval is the fast case.
+
+        The steps of a control period (20 by default) mostly lie between two knots (every
+        ``current_gm_period``, 0.1 s): then the knots are looked up once instead of per time,
+        with the same arithmetic, so the same bits.
+        """
+        if count < 1:
+            return np.zeros((0, 3))
+        s = np.maximum(t0 + dt * np.arange(count), 0.0) / self.period
+        j = math.floor(s[0])
+        if math.floor(s[-1]) != j:
+            return self.values(t0 + dt * np.arange(count))
+        v = self.knots(j + 2)
+        return v[j] + (s - j)[:, None] * (v[j + 1] - v[j])
 
 
 class GaussMarkovCurrent(_Knots):

@@ -187,7 +187,13 @@ class UVMSModel:
         current of each step (:meth:`step_seq`).
         """
         if (not self.current.constant and np.shape(u) == (L.NU_ACTUATOR,) and int(n) > 0):
-            return self.step_seq(x, np.tile(np.asarray(u, dtype=float), (int(n), 1)), t, dt)
+            h = self._step_size(dt)
+            if not math.isfinite(t):
+                raise ValueError(f'time t = {t!r} s must be finite')
+            act = np.broadcast_to(np.asarray(u, dtype=float), (int(n), L.NU_ACTUATOR))
+            us = self.current.rows(act, float(t), h)   # finite currents; row 0 is checked
+            x, _ = self._check_inputs(x, us[0])
+            return self._advance(x, us, t, dt, int(n))
         x, u = self._check_inputs(x, u, t)
         return self._advance(x, u.reshape(1, L.NU_INPUT), t, dt, int(n))
 
@@ -212,11 +218,16 @@ class UVMSModel:
         x, _ = self._check_inputs(x, us[0])
         return self._advance(x, us, t, dt, us.shape[0])
 
-    def _advance(self, x: np.ndarray, us: np.ndarray, t: float, dt: float | None,
-                 n: int) -> np.ndarray:
+    def _step_size(self, dt: float | None) -> float:
+        """Return the step ``dt`` (default params.dt), checked positive and finite."""
         h = self.dt_default if dt is None else float(dt)
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f'step dt = {dt!r} s must be positive and finite')
+        return h
+
+    def _advance(self, x: np.ndarray, us: np.ndarray, t: float, dt: float | None,
+                 n: int) -> np.ndarray:
+        h = self._step_size(dt)
         if n < 0:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         out = np.empty(L.NX)

@@ -105,7 +105,7 @@ class SceneStream:
         return out
 
     def markers_cdr(self, row: list[float], u: Any, t_ns: int) -> bytes:
-        """Return the MarkerArray of one output row under the input ``u`` (11 values or None).
+        """Return the MarkerArray of one output row under the input row ``u`` (or None).
 
         Appends the end-effector position to the trail.
         """
