@@ -300,6 +300,8 @@ def test_step_n_with_actuators_in_a_changing_current_is_step_seq_of_held_rows(mo
                                       m.step_seq(x, np.tile(u, (20, 1)), t0))
     with pytest.raises(ValueError, match='time t = nan'):
         m.step_n(x, u, float('nan'), None, 2)
+    with pytest.raises(ValueError, match='time t = inf'):
+        m.step_seq(x, np.tile(u, (3, 1)), float('inf'))
     with pytest.raises(ValueError, match='dt'):
         m.step_n(x, u, 0.0, float('nan'), 2)
     bad = u.copy()

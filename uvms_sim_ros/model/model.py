@@ -94,6 +94,12 @@ def _raise_on_status(status: int, t: float) -> None:
                               message=f'mass matrix not positive definite at t = {t:g} s')
 
 
+def _check_time(t: float) -> None:
+    """Raise ValueError unless the time ``t`` (s) is finite (a current is evaluated at it)."""
+    if not math.isfinite(t):
+        raise ValueError(f'time t = {t!r} s must be finite')
+
+
 def _raise_on_step_status(status: int, idx: int, t: float, out: np.ndarray) -> None:
     """Raise the exception of rk4_n's nonzero status: 1 names the bad state ``idx``."""
     if status == 1:
@@ -188,8 +194,7 @@ class UVMSModel:
         """
         if (not self.current.constant and np.shape(u) == (L.NU_ACTUATOR,) and int(n) > 0):
             h = self._step_size(dt)
-            if not math.isfinite(t):
-                raise ValueError(f'time t = {t!r} s must be finite')
+            _check_time(t)
             act = np.broadcast_to(np.asarray(u, dtype=float), (int(n), L.NU_ACTUATOR))
             us = self.current.rows(act, float(t), h)   # finite currents; row 0 is checked
             x, _ = self._check_inputs(x, us[0])
@@ -207,7 +212,8 @@ class UVMSModel:
         """
         us = np.ascontiguousarray(us, dtype=float)
         if us.ndim == 2 and us.shape[1] == L.NU_ACTUATOR and us.shape[0] > 0:
-            h = self.dt_default if dt is None else float(dt)
+            h = self._step_size(dt)
+            _check_time(t)
             us = self.current.rows(us, float(t), h)
         if us.ndim != 2 or us.shape[1] != L.NU_INPUT or us.shape[0] == 0:
             raise ValueError(f'inputs must have shape (n, {L.NU_INPUT}), got {us.shape}')
