@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 
+import dds_helpers
 import numpy as np
 import pytest
 import rclpy
@@ -55,15 +56,6 @@ def _script(name):
     found = str(local) if local.exists() else shutil.which(name)
     assert found, f'console script {name!r} not installed: run scripts/setup_env.sh'
     return found
-
-
-def _wait(cond, what, timeout=WAIT):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
 
 
 def test_reference_bag_is_a_node_recording():
@@ -179,7 +171,8 @@ def test_replay_into_live_node(tmp_path, ros_domain):
     try:
         line = proc.stdout.readline()          # matched and settled, waiting for /clock
         assert line.startswith('ready: 3 command topics'), line + proc.stdout.read()
-        _wait(lambda: sim.count_subscribers('/clock') > 0, 'the replay /clock subscription')
+        dds_helpers.wait_until(lambda: sim.count_subscribers('/clock') > 0,
+                               'the replay /clock subscription', WAIT)
         sim.start()
         line = proc.stdout.readline()
         assert line.startswith('replaying 183 commands'), line + proc.stdout.read()

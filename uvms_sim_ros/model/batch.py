@@ -203,6 +203,8 @@ class BatchModel:
             raise ValueError(f'threads = {threads!r} must be >= 1')
         self.threads = min(nthreads, self.size)
         self.dt_default = self.models[0].dt_default
+        #: every system in a constant current: a held actuator row is one full row
+        self._constant_currents = all(m.current.constant for m in self.models)
         self._work = np.empty((self.threads, K.N_WORK))
         self._pool = (ThreadPoolExecutor(self.threads - 1, thread_name_prefix='uvms-batch')
                       if self.threads > 1 else None)
@@ -245,7 +247,7 @@ class BatchModel:
         if u.shape == (na,):
             u = np.broadcast_to(u, (self.size, na))
         if u.shape == (self.size, na):
-            held = all(m.current.constant for m in self.models) or n < 1
+            held = self._constant_currents or n < 1
             u = u.reshape(self.size, 1, na) if held else np.repeat(u[:, None, :], n, axis=1)
         elif not (u.ndim == 3 and u.shape[0] == self.size and u.shape[2] == na
                   and u.shape[1] > 0):

@@ -150,10 +150,11 @@ class _Knots(CurrentSource):
         """
         if count < 1:
             return np.zeros((0, 3))
-        s = np.maximum(t0 + dt * np.arange(count), 0.0) / self.period
+        t = t0 + dt * np.arange(count)
+        s = np.maximum(t, 0.0) / self.period
         j = math.floor(s[0])
         if math.floor(s[-1]) != j:
-            return self.values(t0 + dt * np.arange(count))
+            return self.values(t)
         v = self.knots(j + 2)
         return v[j] + (s - j)[:, None] * (v[j + 1] - v[j])
 

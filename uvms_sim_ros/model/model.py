@@ -193,10 +193,8 @@ class UVMSModel:
         current of each step (:meth:`step_seq`).
         """
         if (not self.current.constant and np.shape(u) == (L.NU_ACTUATOR,) and int(n) > 0):
-            h = self._step_size(dt)
-            _check_time(t)
             act = np.broadcast_to(np.asarray(u, dtype=float), (int(n), L.NU_ACTUATOR))
-            us = self.current.rows(act, float(t), h)   # finite currents; row 0 is checked
+            us = self._current_rows(act, t, dt)   # finite currents; row 0 is checked
             x, _ = self._check_inputs(x, us[0])
             return self._advance(x, us, t, dt, int(n))
         x, u = self._check_inputs(x, u, t)
@@ -212,9 +210,7 @@ class UVMSModel:
         """
         us = np.ascontiguousarray(us, dtype=float)
         if us.ndim == 2 and us.shape[1] == L.NU_ACTUATOR and us.shape[0] > 0:
-            h = self._step_size(dt)
-            _check_time(t)
-            us = self.current.rows(us, float(t), h)
+            us = self._current_rows(us, t, dt)
         if us.ndim != 2 or us.shape[1] != L.NU_INPUT or us.shape[0] == 0:
             raise ValueError(f'inputs must have shape (n, {L.NU_INPUT}), got {us.shape}')
         bad = np.argwhere(~np.isfinite(us))
@@ -223,6 +219,12 @@ class UVMSModel:
             raise ValueError(f'input {L.INPUT_NAMES[j]} at row {k} = {us[k, j]!r} is not finite')
         x, _ = self._check_inputs(x, us[0])
         return self._advance(x, us, t, dt, us.shape[0])
+
+    def _current_rows(self, act: np.ndarray, t: float, dt: float | None) -> np.ndarray:
+        """Return the (n, 8) actuator rows ``act`` from t on with the model's current, checked."""
+        h = self._step_size(dt)
+        _check_time(t)
+        return self.current.rows(act, float(t), h)
 
     def _step_size(self, dt: float | None) -> float:
         """Return the step ``dt`` (default params.dt), checked positive and finite."""
