@@ -151,13 +151,17 @@ ament_pep257.main, uvms_sim_ros; print(uvms_sim_ros.__file__)') >&2 || true
   exit 1
 fi
 
-say "compiling the model kernels once into the numba cache (about 10 s; later starts: under 1 s)"
+say "compiling the model kernels once into the numba cache (about 15 s; later starts: under 1 s)"
 (cd / && "$PY" -c 'import numpy as np
 from uvms_sim_ros.model import INPUT_NAMES, UVMSModel, load_params
+from uvms_sim_ros.sim.period import PeriodRunner
+from uvms_sim_ros.wire.outputs import OutputEncoder
 m = UVMSModel(load_params())
 u = np.zeros(len(INPUT_NAMES))
 x = m.step(m.initial_state(), u, 0.0)
-m.outputs(0.0, x, u)') || say "WARNING: kernel warm-up failed (they compile on first use)"
+m.outputs(0.0, x, u)
+PeriodRunner(m, OutputEncoder("world", "base_link", m.params.N), 20).warm()') \
+  || say "WARNING: kernel warm-up failed (they compile on first use)"
 
 say "done: $("$PY" --version 2>&1) in $VENV"
 say "  rclpy $("$PY" -m pip show ros-jazzy-rclpy 2>/dev/null | sed -n 's/^Version: //p')," \

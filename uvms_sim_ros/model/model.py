@@ -26,7 +26,7 @@ from uvms_sim_ros.model.kernel_data import build_kernel_params, initial_state
 from uvms_sim_ros.model.params import UVMSParams
 from uvms_sim_ros.model.rotations import quat_to_rot, rot_y
 
-__all__ = ['Outputs', 'Stepper', 'UVMSModel', 'end_effector_body']
+__all__ = ['Outputs', 'Stepper', 'UVMSModel', 'end_effector_body', 'raise_on_step_status']
 
 
 # ---- outputs ----------------------------------------------------------------------------
@@ -100,7 +100,7 @@ def _check_time(t: float) -> None:
         raise ValueError(f'time t = {t!r} s must be finite')
 
 
-def _raise_on_step_status(status: int, idx: int, t: float, out: np.ndarray) -> None:
+def raise_on_step_status(status: int, idx: int, t: float, out: np.ndarray) -> None:
     """Raise the exception of rk4_n's nonzero status: 1 names the bad state ``idx``."""
     if status == 1:
         raise DivergenceError(state_name=L.STATE_NAMES[idx], time=t, value=float(out[idx]))
@@ -241,7 +241,7 @@ class UVMSModel:
         out = np.empty(L.NX)
         status, idx, tf = K.rk4_n(*self.kp, x, us, float(t), h, n, out, np.empty(K.N_WORK))
         if status:
-            _raise_on_step_status(status, idx, tf, out)
+            raise_on_step_status(status, idx, tf, out)
         return out
 
     def step(self, x: np.ndarray, u: np.ndarray, t: float, dt: float | None = None) -> np.ndarray:
@@ -367,7 +367,7 @@ class Stepper:
         status, idx, tf = K.rk4_n(*self._kp, x, u.reshape(1, L.NU_INPUT), float(t), float(dt),
                                   int(n), out, self._work)
         if status:
-            _raise_on_step_status(status, idx, tf, out)
+            raise_on_step_status(status, idx, tf, out)
         return out
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -35,7 +35,7 @@ from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.jit import drop_stale_cache, without_runtime
 
 __all__ = ['N_CONST', 'N_OUT', 'N_SCATTER', 'N_STATE', 'O_ENC', 'O_IMU', 'SC_ENC', 'SC_ENC_STAMP',
-           'SC_IMU', 'SC_IMU_STAMP', 'constants', 'measure']
+           'SC_IMU', 'SC_IMU_STAMP', 'constants', 'measure', 'write_stamp']
 
 # ---- array layouts ----------------------------------------------------------------------
 #: c: IMU mount point r (3, m), R body <- sensor (9, row major), g (m/s^2), white-noise,
@@ -166,7 +166,7 @@ def _encoders(x: np.ndarray, c: np.ndarray, s: np.ndarray, out: np.ndarray) -> N
 
 
 @sensor_jit
-def _stamp(k: int, dt: float, u32: np.ndarray, i: int) -> None:
+def write_stamp(k: int, dt: float, u32: np.ndarray, i: int) -> None:
     """Write the stamp of step k (int32 sec, uint32 nanosec of rint(k dt 1e9) ns) at u32[i]."""
     t_ns = np.int64(np.rint(k * dt * 1e9))
     u32[i] = np.uint32(t_ns // 1_000_000_000)
@@ -201,13 +201,13 @@ def measure(do_imu: bool, do_enc: bool, x: np.ndarray, xd: np.ndarray, c: np.nda
     if do_imu:
         _imu(x, xd, c, s, w, j, out)
         if write_imu:
-            _stamp(k, dt, u32, sc[SC_IMU_STAMP])
+            write_stamp(k, dt, u32, sc[SC_IMU_STAMP])
             for i in range(6):
                 f64[sc[SC_IMU + i]] = out[O_IMU + i]
     if do_enc:
         _encoders(x, c, s, out)
         if write_enc:
-            _stamp(k, dt, u32, sc[SC_ENC_STAMP])
+            write_stamp(k, dt, u32, sc[SC_ENC_STAMP])
             for i in range(8):
                 f64[sc[SC_ENC + i]] = out[O_ENC + i]
     return 0
@@ -226,5 +226,5 @@ def _fits(sc: np.ndarray, first: int, n: int, n32: int, n64: int) -> bool:
 
 #: the files whose compiled code ends up in :func:`measure` (for :func:`drop_stale_cache`)
 SENSOR_KERNEL_SOURCES = ('jit.py', 'layout.py', 'sensor_kernels.py')
-drop_stale_cache([_imu, _encoders, _stamp, _fits, measure],
+drop_stale_cache([_imu, _encoders, write_stamp, _fits, measure],
                  'uvms_sim_ros.sensor_kernel_sources.sha256', SENSOR_KERNEL_SOURCES)

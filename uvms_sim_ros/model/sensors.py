@@ -342,11 +342,65 @@ class SensorSuite:
         self._out = np.zeros(N_OUT)
         self._w = np.zeros(0)
         self._wj = 0
+        #: blocks of normals drawn for a period that then diverged, to be used next
+        self._spare: list[np.ndarray] = []
         self._f64, self._u32, self._sc = np.zeros(0), np.zeros(0, dtype=np.uint32), _NO_SCATTER
         x = np.zeros(L.NX)
         if measure(False, False, x, x, self._c, self._s, self._w, 0, self._out, 0, self.dt,
                    self._f64, self._u32, self._sc) != 0:
             raise RuntimeError('the compiled sensor kernel refused its arrays: a bug')
+
+    @property
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(c, s, out) of the compiled path: its constants, noise and encoder state, output.
+
+        For a caller that runs :func:`~uvms_sim_ros.model.sensor_kernels.measure` itself (the
+        node's one call per period, :mod:`uvms_sim_ros.model.period_kernel`); ``s`` is the
+        suite's own state, advanced by every sample.
+        """
+        if not self.compiled:
+            raise ValueError('SensorSuite.kernel_arrays needs the compiled path (compiled=True)')
+        return self._c, self._s, self._out
+
+    def imu_normals(self, count: int) -> tuple[np.ndarray, list[int], tuple[Any, ...]]:
+        """Return (w, offsets, undo): the normals of the next ``count`` IMU samples.
+
+        Sample i reads w[offsets[i]:offsets[i] + IMU_DRAWS], the very numbers ``count``
+        samples through :meth:`sample_messages` would read: blocks of IMU_BLOCK samples drawn
+        when the block in use has no room left (a block drawn for a later sample of the same
+        call is appended to ``w``). The suite counts them as used; ``restore_normals(undo)``
+        takes that back (a period that diverged samples nothing).
+        """
+        blocks = [self._w]
+        base, j = 0, self._wj
+        offsets = []
+        for _ in range(count):
+            if j + IMU_DRAWS > blocks[-1].size:
+                base += blocks[-1].size
+                blocks.append(self._next_block())
+                j = 0
+            offsets.append(base + j)
+            j += IMU_DRAWS
+        undo = (self._w, self._wj, blocks[1:])
+        self._w, self._wj = blocks[-1], j
+        w = blocks[0] if len(blocks) == 1 else np.concatenate(blocks)
+        return w, offsets, undo
+
+    def restore_normals(self, undo: tuple[Any, ...]) -> None:
+        """Take back the normals handed out by the :meth:`imu_normals` call that gave ``undo``.
+
+        The blocks drawn by that call are kept for the next samples (the generator is not
+        rewound), so the stream the samples see is unchanged.
+        """
+        w, j, drawn = undo
+        self._spare[:0] = drawn
+        self._w, self._wj = w, j
+
+    def _next_block(self) -> np.ndarray:
+        """Return the next block of IMU normals: a block taken back first, else a new one."""
+        if self._spare:
+            return self._spare.pop(0)
+        return self.imu_noise.rng.standard_normal(IMU_DRAWS * IMU_BLOCK)
 
     def sample_steps(self, k0: int, k1: int) -> list[int]:
         """Return the steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
@@ -413,7 +467,7 @@ class SensorSuite:
             x = np.ascontiguousarray(x, dtype=float)
             j = self._wj
             if imu and j + IMU_DRAWS > self._w.size:
-                self._w = self.imu_noise.rng.standard_normal(IMU_DRAWS * IMU_BLOCK)
+                self._w = self._next_block()
                 j = 0
             if measure(imu, enc, x, xdot if imu else x, self._c, self._s, self._w, j,
                        self._out, k, self.dt, self._f64, self._u32, sc) != 0:
@@ -437,6 +491,17 @@ class SensorSuite:
                 if sample is not None:
                     out.append(sample)
         return wrote_imu, wrote_enc, out
+
+    def sample_slow(self, sensor: str, k: int, x: np.ndarray, u: np.ndarray) -> Sample | None:
+        """Sample the DVL or the pressure sensor at step k as :meth:`sample` does (or None).
+
+        For a caller that samples the IMU and the encoders itself; ``sensor`` must be one of
+        those two (ValueError otherwise).
+        """
+        if sensor not in ('dvl', 'pressure'):
+            raise ValueError(f'SensorSuite.sample_slow: {sensor!r} is not the DVL or the '
+                             'pressure sensor')
+        return getattr(self, '_' + sensor)(k, x, u, None)
 
     def _imu(self, k: int, x: np.ndarray, u: np.ndarray, xdot: Any) -> Sample:
         true = _imu_true(x.tolist(), xdot.tolist(), self._r_list, self._Rs_imu, self._g)

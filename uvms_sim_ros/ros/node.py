@@ -252,6 +252,7 @@ class UVMSSimNode(Node):
                 self._subscribed = {t for t, p in publishers.items()
                                     if t in latched or p.get_subscription_count()}
                 self._counts_due = now + _COUNT_REFRESH
+                self.loop.subscribed = self._subscribed  # the loop skips what nobody wants
             subscribed = self._subscribed   # no /clock with node.publish_clock false
             for topic, cdr in items:
                 if topic in subscribed:

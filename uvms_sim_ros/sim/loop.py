@@ -43,7 +43,9 @@ from uvms_sim_ros.sim.config import control_steps, NodeConfig
 from uvms_sim_ros.sim.current_ramp import CurrentRamp
 from uvms_sim_ros.sim.demo import demo_command
 from uvms_sim_ros.sim.pacing import LatenessStats, Pacer
+from uvms_sim_ros.sim.period import PeriodRunner
 from uvms_sim_ros.sim.recording import NodeRecording
+from uvms_sim_ros.sim.sensors import SensorStream
 from uvms_sim_ros.sim.status import StatusReport, StatusTracker
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.outputs import OutputEncoder
@@ -138,6 +140,13 @@ class SimulationLoop:
         self.published_ticks = 0
         #: extra outputs, asked for their messages every tick after the four main ones
         self.streams: list[OutputStream] = []
+        #: topics someone subscribes to, kept by the publisher (None: all; see :meth:`wants`)
+        self.subscribed: set[str] | None = None
+        #: whether a tick may run as one compiled call (:mod:`uvms_sim_ros.sim.period`);
+        #: False: step by step, the same states and bytes at a higher cost
+        self.one_call = True
+        self._runner: PeriodRunner | None = None
+        self._runner_key: tuple[Any, ...] | None = None
         #: called (from the loop thread) when the run is over, e.g. to wake an executor
         self.on_finished: list[Callable[[], None]] = []
         #: the loop's SCHED_FIFO also lifts every other thread of the process (set by main())
@@ -161,6 +170,15 @@ class SimulationLoop:
         """Return the current simulation time in integer ns."""
         return int(round(self.step * self.dt * 1e9))
 
+    def wants(self, topic: str) -> bool:
+        """Tell whether a message on ``topic`` goes anywhere: recorded, or subscribed to.
+
+        :attr:`subscribed` is the publisher's set of topics someone subscribes to (None, the
+        default: every topic). A stream may skip serializing a message nobody wants.
+        """
+        subscribed = self.subscribed
+        return subscribed is None or topic in subscribed or self.recording is not None
+
     @property
     def priority_in_use(self) -> int:
         """Return the SCHED_FIFO priority the loop runs at now (0: normal scheduling)."""
@@ -173,6 +191,7 @@ class SimulationLoop:
         if self.recording is not None:
             self.recording.register_types(t for s in self.streams for t in s.topics)
         with self.sim_lock:
+            self._period_runner([s for s in self.streams if hasattr(s, 'sample_steps')])
             if self.demo_active:
                 self._demo_update()  # the demo's first command is part of the initial input
             self._apply_pending()
@@ -247,6 +266,16 @@ class SimulationLoop:
             self._demo_update()
         self._apply_pending()
         samplers = [s for s in self.streams if hasattr(s, 'sample_steps')]
+        runner = self._period_runner(samplers)
+        if runner is not None:
+            try:
+                x, data, row = runner.run(self.x, self.u, self.u_rate, self.step)
+            except DivergenceError as exc:
+                self._on_divergence(exc)
+                return
+            self.ramp.advance()
+            self._advanced(x, row.tolist(), data)
+            return
         try:
             if samplers:
                 x, states = self._advance_sampled(samplers)
@@ -262,15 +291,39 @@ class SimulationLoop:
                 uk = ramped(self.u, k - self.step, self.dt) if self.u_rate else self.u
                 for sampler in samplers:
                     sampler.sample(k, xk, uk)
+        self._advanced(x)
+
+    def _advanced(self, x: np.ndarray, row: list[float] | None = None,
+                  data: Sequence[bytes] | None = None) -> None:
+        """Take the state at the end of the period; publish; stop at ``node.duration``."""
         self.x = x
         self.step += self.n_steps
         self.intake.step = self.step
-        self._publish()
+        self._publish(row, data)
         duration = self.cfg.duration
         if duration > 0.0 and self.step * self.dt >= duration - 0.5 * self.dt:
             self.log('info', f'node.duration = {duration:g} s of simulation time reached: '
                              'stopping')
             self._finish()
+
+    def _period_runner(self, samplers: list[Any]) -> PeriodRunner | None:
+        """Return the compiled period of these samplers, or None for the step-by-step path.
+
+        The compiled period serves no sampler or one :class:`SensorStream` whose samples it
+        can take (:attr:`SensorStream.one_call`), while :attr:`one_call` is true. It is built
+        (and compiled) at the first tick with these samplers, or by :meth:`start`.
+        """
+        if not self.one_call or len(samplers) > 1:
+            return None
+        key = tuple(samplers)
+        if key != self._runner_key:
+            self._runner_key = key
+            self._runner = None
+            sensors = samplers[0] if samplers else None
+            if sensors is None or (isinstance(sensors, SensorStream) and sensors.one_call):
+                self._runner = PeriodRunner(self.model, self.encoder, self.n_steps, sensors)
+                self._runner.warm()
+        return self._runner
 
     def _advance_sampled(self, samplers: list[Any]) -> tuple[np.ndarray, list[Any]]:
         """Advance one period in segments ending at the samplers' steps (docs/MODEL.md §11).
@@ -311,15 +364,19 @@ class SimulationLoop:
         if source is not None and self.recording is not None:
             self.recording.applied_input(self.t_ns(), self.step, self.dt, self.u, source)
 
-    def _publish(self) -> None:
+    def _publish(self, row: list[float] | None = None,
+                 data: Sequence[bytes] | None = None) -> None:
         """Serialize the outputs at the current step once; publish and record the bytes.
 
         Each message is serialized from fixed-layout CDR templates (1-2 us per message
-        against ~5-15 us for rclpy's conversion).
+        against ~5-15 us for rclpy's conversion), unless the period's compiled call already
+        wrote them (``row`` and ``data`` given: the output row as a list and the four messages
+        of :data:`OUTPUT_ORDER`).
         """
         t_ns = self.t_ns()
-        row = self.stepper.output_row(self.step * self.dt, self.x, self.u).tolist()
-        data = self.encoder.serialize(row, self.u[U_MOTOR], t_ns)
+        if data is None or row is None:
+            row = self.stepper.output_row(self.step * self.dt, self.x, self.u).tolist()
+            data = self.encoder.serialize(row, self.u[U_MOTOR], t_ns)
         items = list(zip(OUTPUT_ORDER, data))
         for stream in self.streams:
             items.extend(stream.messages(self, row, t_ns))

@@ -9,7 +9,10 @@
 transient-local durability (as robot_state_publisher does) and always, subscribers or not.
 Every tick it emits ``/tf``; every ``round(publish_rate / marker_rate)`` ticks the
 ``markers`` (:mod:`uvms_sim_ros.wire.scene`). The recording records all of them, so a bag
-replays as a 3D scene. No ROS import.
+replays as a 3D scene. Without a recording, ``/tf`` and the markers are serialized only while
+someone subscribes to them (the loop's :meth:`~uvms_sim_ros.sim.loop.SimulationLoop.wants`);
+the end-effector trail grows either way, so a viewer that subscribes later sees the whole of
+it. No ROS import.
 """
 
 from __future__ import annotations
@@ -90,7 +93,8 @@ class SceneStream:
             out.append((DESCRIPTION_TOPIC, string_cdr(self.urdf)))
             if self.tf:
                 out.append((TF_STATIC_TOPIC, self.tf_encoder.static(t_ns)))
-        if self.tf:
+        wants = getattr(loop, 'wants', None)
+        if self.tf and (wants is None or wants(TF_TOPIC)):
             out.append((TF_TOPIC, self.tf_encoder.dynamic(row, t_ns)))
         if self.marker_every:
             step = int(getattr(loop, 'step', 0))
@@ -99,8 +103,11 @@ class SceneStream:
                 self._tick = 0
             self._last_step = step
             if self._tick % self.marker_every == 0:
-                out.append((MARKER_TOPIC, self.markers_cdr(row, getattr(loop, 'u', None),
-                                                           t_ns)))
+                if wants is None or wants(MARKER_TOPIC):
+                    out.append((MARKER_TOPIC, self.markers_cdr(row, getattr(loop, 'u', None),
+                                                               t_ns)))
+                else:  # nobody looks: only the trail goes on, for a viewer that comes later
+                    self.trail.append((row[O_EE], row[O_EE + 1], row[O_EE + 2]))
             self._tick += 1
         return out
 

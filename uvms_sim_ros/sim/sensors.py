@@ -23,16 +23,17 @@ from collections import deque
 from collections.abc import Iterable
 import math
 import struct
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from uvms_sim_ros.model import UVMSModel
+from uvms_sim_ros.model.period_kernel import PF_ENC, PF_IMU
 from uvms_sim_ros.model.sensor_kernels import N_SCATTER, SC_ENC, SC_ENC_STAMP, SC_IMU, SC_IMU_STAMP
 from uvms_sim_ros.model.sensor_params import SensorParams
 from uvms_sim_ros.model.sensors import Sample, SensorSuite
 from uvms_sim_ros.wire.sensors import SENSOR_TOPICS, SensorEncoder
 
-__all__ = ['MessageBuffer', 'SensorStream']
+__all__ = ['MessageBuffer', 'PeriodPlan', 'SensorStream']
 
 #: largest cycle of sample patterns (steps) whose sample steps are cached
 _MAX_CYCLE = 100_000
@@ -41,6 +42,20 @@ _MAX_CYCLE = 100_000
 def _marker(i: int) -> float:
     """Return a probe value whose 8 bytes occur nowhere else in a message."""
     return -1.2345678901234567e-300 * (i + 3)
+
+
+class PeriodPlan(NamedTuple):
+    """The samples of one control period, for each sample step in time order.
+
+    ``offsets``: the step's offset from the period's first step; ``flags``: what samples there
+    (``PF_IMU | PF_ENC`` of :mod:`~uvms_sim_ros.model.period_kernel`); ``slow``: the DVL or
+    pressure sensor due; ``n_imu``: the number of IMU samples.
+    """
+
+    offsets: tuple[int, ...]
+    flags: tuple[int, ...]
+    slow: tuple[tuple[str, ...], ...]
+    n_imu: int
 
 
 class MessageBuffer:
@@ -135,6 +150,7 @@ class SensorStream:
         periods = list(self.suite.period.values())
         self._cycle = math.lcm(*periods) if periods else 1
         self._steps: dict[tuple[int, int], tuple[int, ...]] = {}
+        self._plans: dict[tuple[int, int], PeriodPlan] = {}
         self._imu_topic = SENSOR_TOPICS['imu'][0]
         self._enc_topic = SENSOR_TOPICS['encoders'][0]
 
@@ -148,6 +164,57 @@ class SensorStream:
             offsets = tuple(k - k0 for k in self.suite.sample_steps(k0, k0 + n))
             self._steps[key] = offsets
         return [k0 + o for o in offsets]
+
+    @property
+    def message_buffer(self) -> MessageBuffer | None:
+        """Return the buffer of the IMU and encoder messages (None off the compiled path)."""
+        return self._buffer
+
+    @property
+    def one_call(self) -> bool:
+        """Whether the loop may sample this stream inside its one compiled call per period.
+
+        That is the compiled path with the IMU, if enabled, written into its message (no AHRS
+        orientation, which is computed in Python); see :mod:`uvms_sim_ros.sim.period`.
+        """
+        buffer = self._buffer
+        return buffer is not None and ('imu' not in self.suite.enabled
+                                       or buffer.scatter[SC_IMU_STAMP] >= 0)
+
+    def plan(self, k0: int, n: int) -> PeriodPlan:
+        """Return the sample steps in (k0, k0 + n] with what samples at each (cached by phase)."""
+        key = (k0 % self._cycle, n) if self._cycle <= _MAX_CYCLE else None
+        plan = self._plans.get(key) if key is not None else None
+        if plan is None:
+            suite = self.suite
+            offsets, flags, slow = [], [], []
+            for k in suite.sample_steps(k0, k0 + n):
+                due = [s for s in suite.enabled if k % suite.period[s] == 0]
+                offsets.append(k - k0)
+                flags.append((PF_IMU if 'imu' in due else 0)
+                             | (PF_ENC if 'encoders' in due else 0))
+                slow.append(tuple(s for s in due if s in ('dvl', 'pressure')))
+            plan = PeriodPlan(tuple(offsets), tuple(flags), tuple(slow),
+                              sum(1 for f in flags if f & PF_IMU))
+            if key is not None:
+                self._plans[key] = plan
+        return plan
+
+    def enqueue(self, k: int, imu: bytes | None, slow: Iterable[Sample],
+                enc: bytes | None) -> None:
+        """Queue the messages of the samples at step k (IMU, DVL and pressure, encoders)."""
+        latency = self.suite.latency
+        q = self._queue
+        if imu is not None:
+            q.append((k + latency['imu'], self._imu_topic, imu))
+            self.samples += 1
+        for s in slow:
+            topic, data = self.encoder.encode(s, self.dt)
+            q.append((k + latency[s.sensor], topic, data))
+            self.samples += 1
+        if enc is not None:
+            q.append((k + latency['encoders'], self._enc_topic, enc))
+            self.samples += 1
 
     def sample(self, k: int, x: np.ndarray, u: np.ndarray) -> None:
         """Measure at step k (state x, input u held during the step ending at k); queue it."""
