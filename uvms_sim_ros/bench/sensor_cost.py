@@ -3,12 +3,15 @@
 """CPU cost of the sensors in the node's loop, without DDS (a script, not a test).
 
 Builds the node's loop (:class:`~uvms_sim_ros.sim.loop.SimulationLoop` with the scene stream,
-as ``uvms_sim`` runs it, nothing published) three times: sensors off; all four sensors on at
-their default rates through the plain-float reference path (``SensorStream(...,
-compiled=False)``: every sample in Python, every message through ``SensorEncoder``); and on
-through the compiled path (the node's). It runs ``--ticks`` control periods of each,
-round-robin over ``--repeats`` rounds so that load bursts hit every case alike, and prints the
-thread CPU time per tick, median and range over the rounds:
+as ``uvms_sim`` runs it, nothing published, /tf and markers serialized as for a viewer) five
+times (:data:`CASES`): sensors off, each period as one compiled call (``off``, the node's
+path, :mod:`uvms_sim_ros.sim.period`) and step by step (``off-steps``); all four sensors on
+at their default rates through the plain-float reference path (``reference``:
+``SensorStream(..., compiled=False)``, every sample in Python, every message through
+``SensorEncoder``), through the compiled sensor path step by step (``compiled``) and with the
+period as one compiled call (``one-call``, the node's). It runs ``--ticks`` control periods
+of each, round-robin over ``--repeats`` rounds so that load bursts hit every case alike, and
+prints the thread CPU time per tick, median and range over the rounds:
 
 * warm: ticks back to back, as at real_time_factor 0;
 * cold: a 64 MB buffer is written between two ticks, so that each tick starts with the CPU
@@ -40,19 +43,23 @@ from uvms_sim_ros.sim.sensors import SensorStream
 
 __all__ = ['CASES', 'main', 'measure']
 
-#: case -> sensor path (None: sensors off)
-CASES: dict[str, bool | None] = {'off': None, 'reference': False, 'compiled': True}
+#: case -> (sensor path: None off, False the plain-float reference, True compiled; the
+#: period as one compiled call)
+CASES: dict[str, tuple[bool | None, bool]] = {
+    'off': (None, True), 'off-steps': (None, False), 'reference': (False, False),
+    'compiled': (True, False), 'one-call': (True, True)}
 #: bytes written between two cold ticks (more than the caches below the last level)
 EVICT_BYTES = 64 * 1024 * 1024
 
 
-def _loop(compiled: bool | None) -> SimulationLoop:
+def _loop(compiled: bool | None, one_call: bool = True) -> SimulationLoop:
     """Return the node's loop at the defaults with a wrench held; sensors per ``compiled``."""
     params = load_params()
     model = UVMSModel(params)
     cfg = dataclasses.replace(load_node_defaults(), real_time_factor=0.0, thread_priority=0,
                               command_timeout=0.0)
     loop = SimulationLoop(model, cfg, lambda level, text: None)
+    loop.one_call = one_call
     loop.streams.append(SceneStream(params, cfg, tf=True))
     if compiled is not None:
         sensors = load_sensor_params().replace(**{f'{s}.enabled': True for s in SENSORS})
@@ -76,7 +83,7 @@ def _round(loop: SimulationLoop, ticks: int, evict: np.ndarray | None) -> float:
 
 def measure(ticks: int = 200, repeats: int = 9) -> dict[str, Any]:
     """Return {case: {'warm': [us per tick per round], 'cold': [...]}} (module docstring)."""
-    loops = {name: _loop(compiled) for name, compiled in CASES.items()}
+    loops = {name: _loop(*case) for name, case in CASES.items()}
     evict = np.zeros(EVICT_BYTES // 8)
     for loop in loops.values():
         _round(loop, 20, None)  # compile, fill the caches of the sample steps
@@ -95,10 +102,11 @@ def _stats(values: list[float]) -> tuple[float, float, float]:
 
 def _table(result: dict[str, Any], period: float) -> str:
     lines = ['Loop tick, thread CPU us per control period: median (min-max) over the rounds;',
-             f'share of one core at {1.0 / period:g} Hz; increment over sensors off',
+             f'share of one core at {1.0 / period:g} Hz; increment over sensors off on the '
+             'same path (one call or step by step)',
              f'{"case":<10} {"warm":>22} {"cold":>22} {"cold share":>10} {"cold +":>8}']
-    off_cold = _stats(result['off']['cold'])[0]
-    for name in CASES:
+    for name, (_, one_call) in CASES.items():
+        off_cold = _stats(result['off' if one_call else 'off-steps']['cold'])[0]
         cells = []
         for mode in ('warm', 'cold'):
             med, lo, hi = _stats(result[name][mode])
