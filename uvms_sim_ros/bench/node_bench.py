@@ -79,7 +79,8 @@ def _rss_mb(pid: int) -> float:
 class _Listener:
     """Client node: counts the outputs, keeps the last /clock and ~/status."""
 
-    def __init__(self, context: Any, sensors: bool = False, scene: bool = False) -> None:
+    def __init__(self, context: Any, sensors: bool = False, scene: bool = False,
+                 sensor_qos: str = 'reliable') -> None:
         from diagnostic_msgs.msg import DiagnosticStatus
         from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
         from nav_msgs.msg import Odometry
@@ -95,11 +96,14 @@ class _Listener:
                             ('end_effector/pose', PoseStamped)):
             self.node.create_subscription(kind, topic, self._counter(topic), 100)
         if sensors:
+            # REP-2003: sensor data consumers subscribe with SensorDataQoS (best effort)
+            from rclpy.qos import qos_profile_sensor_data
+            qos = qos_profile_sensor_data if sensor_qos == 'sensor_data' else 100
             for topic, kind in (('sensors/imu', Imu), ('sensors/dvl', TwistWithCovarianceStamped),
                                 ('sensors/pressure', FluidPressure),
                                 ('sensors/encoders', JointState)):
                 self.counts[topic] = 0
-                self.node.create_subscription(kind, topic, self._counter(topic), 100)
+                self.node.create_subscription(kind, topic, self._counter(topic), qos)
         self.node.create_subscription(Clock, '/clock', self._on_clock, 100)
         self.node.create_subscription(DiagnosticStatus, 'uvms_sim/status', self._on_status, 10)
         if scene:  # what RViz or Foxglove subscribes to
@@ -130,12 +134,15 @@ class _Listener:
 def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
              context: Any, executor: Any, extra: list[str] | None = None,
              command_rate: float = 0.0, sensors: bool = False, scene: bool = False,
-             flood_rate: float = 0.0, domain: int = 0) -> dict[str, Any]:
+             flood_rate: float = 0.0, domain: int = 0,
+             sensor_qos: str = 'reliable') -> dict[str, Any]:
     """Run ``uvms_sim`` for ``duration`` wall seconds and measure it; return the figures.
 
     ``command_rate`` > 0 also publishes a small ``cmd/wrench`` at that rate (Hz, wall clock)
     during the measurement, like a controller would; ``sensors`` enables and subscribes to
-    all four sensors; ``scene`` also subscribes to /tf and the markers, as a viewer would.
+    all four sensors, with ``sensor_qos`` 'reliable' (depth 100) or 'sensor_data'
+    (SensorDataQoS, best effort, as REP-2003 recommends for sensor consumers); ``scene`` also
+    subscribes to /tf and the markers, as a viewer would.
     """
     args = ['--ros-args', '-p', f'node.real_time_factor:={rtf}']
     if record_dir is not None:
@@ -146,7 +153,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
             args += ['-p', f'sensors.{sensor}.enabled:=true']
     proc = subprocess.Popen(_sim_command() + args, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    listener = _Listener(context, sensors, scene)
+    listener = _Listener(context, sensors, scene, sensor_qos)
     executor.add_node(listener.node)
     timer = None
     if command_rate > 0.0:
@@ -324,6 +331,9 @@ def main(argv: list[str] | None = None) -> int:
                          'node default, 100)')
     ap.add_argument('--sensors', action='store_true',
                     help='enable all four sensors at their default rates in every case')
+    ap.add_argument('--sensor-qos', choices=('reliable', 'sensor_data'), default='reliable',
+                    help='QoS of the sensor subscriptions: reliable (default) or sensor_data '
+                         '(best effort, as REP-2003 recommends for sensor consumers)')
     ap.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
                     help='an extra node parameter of every case, e.g. node.publish_tf:=false '
                          '(repeatable)')
@@ -371,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
             results.append(run_case(name, duration, rtf, rec, context, executor, extra=extra,
                                     command_rate=args.command_rate, sensors=args.sensors,
                                     scene=args.scene, flood_rate=flood,
-                                    domain=args.domain))
+                                    domain=args.domain, sensor_qos=args.sensor_qos))
     except KeyboardInterrupt:
         print('[uvms_node_bench] interrupted', file=sys.stderr)
         return 130

@@ -20,6 +20,11 @@ tick
    :attr:`SimulationLoop.streams`, and hands the same ``(topic, bytes)`` pairs to the publisher
    callback and to the recording.
 
+Steps 3 and 4 (the sensors' samples included) run as one compiled call,
+:class:`~uvms_sim_ros.sim.period.PeriodRunner`, whenever the samplers allow it (none, or the
+sensors without an AHRS orientation) and :attr:`SimulationLoop.one_call` is true; the
+step-by-step path above gives the same states and bytes and serves the rest.
+
 The services of the node map onto :meth:`reset`, :meth:`set_paused` and :meth:`step_once`; a
 tick holds ``sim_lock`` and so do they, so pause, step and reset never cut a tick. Nothing
 here imports rclpy: the ROS adapter (:mod:`uvms_sim_ros.ros.node`) passes a ``publish``
