@@ -8,13 +8,17 @@ and its own input rows; all advance together by the same number of RK4 steps of 
 ``kernels.rk4_n``, once per system: the equations exist once (docs/MODEL.md §9), and a system
 stepped in a batch gives bit for bit the state that ``UVMSModel.step_n`` gives it alone.
 
-How the cores are used: Python threads, each running :func:`rk4_batch` over its share of the
-systems with the GIL released (every kernel is compiled ``nogil``). Not numba's
-``parallel=True``: its default threading layer on a machine without TBB or OpenMP
-(workqueue) aborts when two threads launch parallel kernels at once, which a Dask worker's
-threads or a node's executor may do; a parallel region would also compile ``rk4_n`` a
-second time inside it. Threads need no threading layer, call the same compiled stepper the
-single model calls, and cost a few tens of µs per batch call (one hand-off per thread).
+How the cores are used: the calling thread and the worker threads of a
+:class:`~uvms_sim_ros.model.crew.Crew` each run :func:`rk4_batch` with the GIL released
+(every kernel is compiled ``nogil``), claiming chunks of CHUNK systems from one atomic
+counter until none is left. Between calls the workers spin on an atomic for about half a
+millisecond before they sleep, so that back-to-back calls (a sweep, a controller in the
+loop) pay no thread wake-up, which on a virtual machine cost some 50 µs per call; and
+whichever thread is free takes the next chunk. Not numba's ``parallel=True``: its default
+threading layer on a machine without TBB or OpenMP (workqueue) aborts when two threads
+launch parallel kernels at once, which a Dask worker's threads or a node's executor may do;
+a parallel region would also compile ``rk4_n`` a second time inside it. Threads need no
+threading layer and call the same compiled stepper the single model calls.
 
 Shapes that differ between parameter sets: ``pf``, ``iw``, ``inert``, ``jr`` and ``hsl`` have
 the same shape for every preset and joint model (rigid, torsional, hysteretic); ``hs`` has 2
@@ -31,15 +35,16 @@ definite), its row of the result is the state rk4_n stopped at, and later calls 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 import math
 import os
-from typing import NamedTuple
+from typing import Any, NamedTuple
+import weakref
 
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
 from uvms_sim_ros.model import layout as L
+from uvms_sim_ros.model.crew import atomic_add, atomic_store, C_ACK, C_JOB, C_NEXT, Crew
 from uvms_sim_ros.model.jit import drop_stale_cache, jit, KERNEL_SOURCES
 from uvms_sim_ros.model.kernel_data import KernelArgs
 from uvms_sim_ros.model.model import UVMSModel
@@ -49,12 +54,12 @@ __all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'rk4_batch', 'stack_kernel_
 
 #: rk4_batch status of a system that has not failed
 OK = 0
-#: systems a thread steps one after another: threads take chunks in turn (thread j chunks j,
-#: j + threads, ...), so that two threads do not write the same cache line of the result
-#: (a 26-float state row is not a whole number of 64-byte lines) while staying balanced
+#: systems a thread steps one after another: threads claim chunks, so that two threads
+#: rarely write the same cache line of the result (a 26-float state row is not a whole
+#: number of 64-byte lines), and a chunk is short enough to keep the threads balanced
 CHUNK = 16
-#: below this many system-steps per call the batch runs on the calling thread alone: a
-#: hand-off to a worker thread costs some 50 us, the work of 25 RK4 steps
+#: below this many system-steps per call the batch runs on the calling thread alone: the
+#: hand-off to a worker costs a few µs while it spins, some 50 us when it sleeps
 MIN_THREADED_STEPS = 200
 
 
@@ -103,16 +108,22 @@ def stack_kernel_args(kps: Sequence[KernelArgs]) -> BatchArgs:
 def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
               hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
               t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
-              index: np.ndarray, times: np.ndarray, work: np.ndarray, first: int,
-              stride: int) -> int:
-    """Advance the systems of chunks first, first + stride, ... by n RK4 steps (rk4_n).
+              index: np.ndarray, times: np.ndarray, work: np.ndarray, ctl: np.ndarray,
+              announce: int) -> int:
+    """Advance the systems of the chunks this caller claims by n RK4 steps (rk4_n).
 
     x, out: (B, NX) states before and after; us: (B, m, NU_INPUT) input rows per system (step
     k holds row min(k, m - 1), as rk4_n); status, index, times: (B,) per system, in and out:
     a system whose status is not 0 is skipped (its ``out`` row is its ``x`` row), one that
     fails now gets rk4_n's (status, index, time). work: (N_WORK,) scratch of this caller.
-    Returns the number of systems stepped, or -1 if an array's first axis is not B.
+    ctl: the int64 control array of a :class:`~uvms_sim_ros.model.crew.Crew` (or any with
+    ctl[C_NEXT] = 0 for a caller alone): chunks of CHUNK systems are claimed from its counter
+    until none is left, by every thread of the call; ``announce`` > 0 is first stored into
+    ctl[C_JOB] (the call's number, :meth:`Crew.run`). Returns the number of systems stepped,
+    or -1 if an array's first axis is not B.
     """
+    if announce > 0:
+        atomic_store(ctl, C_JOB, announce)
     nsys = pf.shape[0]
     if (x.shape[0] != nsys or out.shape[0] != nsys or us.shape[0] != nsys
             or status.shape[0] != nsys or index.shape[0] != nsys or times.shape[0] != nsys
@@ -120,7 +131,11 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
             or hs.shape[0] != nsys or nhs.shape[0] != nsys or hsl.shape[0] != nsys):
         return -1
     stepped = 0
-    for c in range(first, (nsys + CHUNK - 1) // CHUNK, stride):
+    chunks = (nsys + CHUNK - 1) // CHUNK
+    while True:
+        c = atomic_add(ctl, C_NEXT, 1)
+        if c >= chunks:
+            break
         for b in range(c * CHUNK, min((c + 1) * CHUNK, nsys)):
             if status[b] != OK:
                 for k in range(x.shape[1]):
@@ -135,6 +150,19 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
             times[b] = tf
             stepped += 1
     return stepped
+
+
+class _Job(NamedTuple):
+    """The arrays and numbers of one call, and each thread's count of systems stepped."""
+
+    x: np.ndarray
+    us: np.ndarray
+    t: float
+    dt: float
+    n: int
+    out: np.ndarray
+    counts: list[int]
+    ctl: np.ndarray
 
 
 class BatchStatus(NamedTuple):
@@ -206,16 +234,19 @@ class BatchModel:
         #: every system in a constant current: a held actuator row is one full row
         self._constant_currents = all(m.current.constant for m in self.models)
         self._work = np.empty((self.threads, K.N_WORK))
-        self._pool = (ThreadPoolExecutor(self.threads - 1, thread_name_prefix='uvms-batch')
-                      if self.threads > 1 else None)
+        #: the control array of a call on the calling thread alone
+        self._solo = np.zeros(C_ACK, dtype=np.int64)
+        self._crew = Crew(self.threads - 1, _share(self)) if self.threads > 1 else None
+        if self._crew is not None:  # stop the threads when the batch is garbage collected
+            weakref.finalize(self, self._crew.close)
         self.status = BatchStatus(np.zeros(self.size, dtype=np.int64),
                                   np.full(self.size, -1, dtype=np.int64), np.zeros(self.size))
 
     def close(self) -> None:
         """Stop the worker threads (also done when the model is garbage collected)."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True)
-            self._pool = None
+        if self._crew is not None:
+            self._crew.close()
+            self._crew = None
 
     def __enter__(self) -> BatchModel:
         """Return self (``with BatchModel(...) as batch``)."""
@@ -257,6 +288,8 @@ class BatchModel:
 
     @staticmethod
     def _check_finite(u: np.ndarray) -> None:
+        if np.isfinite(u).all():
+            return
         bad = np.argwhere(~np.isfinite(u))
         if bad.size:
             b, k, j = (int(v) for v in bad[0])
@@ -304,24 +337,42 @@ class BatchModel:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         us = self._inputs(u, float(t), h, int(n))
         out = np.empty_like(x)
-        a = self.args
-        s = self.status
-
-        def run(first: int, stride: int) -> int:
-            return rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, x, us, float(t), h,
-                             int(n), out, s.status, s.state_index, s.time, self._work[first],
-                             first, stride)
-
-        if self._pool is None or self.size * n < MIN_THREADED_STEPS:
-            counts = [run(0, 1)]
-        else:  # thread j steps chunks j, j + threads, ... (balanced when some have failed)
-            futures = [self._pool.submit(run, j, self.threads) for j in range(1, self.threads)]
-            counts = [run(0, self.threads)] + [f.result() for f in futures]
-        if min(counts) < 0:
+        crew = self._crew
+        if crew is None or self.size * n < MIN_THREADED_STEPS:
+            job = _Job(x, us, float(t), h, int(n), out, [0], self._solo)
+            self._solo[C_NEXT] = 0
+            self._step(0, job)
+        else:  # every thread claims chunks until none is left (balanced, failed or not)
+            job = _Job(x, us, float(t), h, int(n), out, [0] * self.threads, crew.ctl)
+            crew.run(job, lambda number: self._step(0, job, number))
+        if min(job.counts) < 0:
             raise RuntimeError('rk4_batch refused its arrays (first axis not B): a bug')
-        return out, s
+        return out, self.status
+
+    def _step(self, thread: int, job: _Job, announce: int = 0) -> None:
+        """Step the chunks ``thread`` claims for ``job`` (0: the calling thread)."""
+        a, s = self.args, self.status
+        job.counts[thread] = rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, job.x,
+                                       job.us, job.t, job.dt, job.n, job.out, s.status,
+                                       s.state_index, s.time, self._work[thread], job.ctl,
+                                       announce)
+
+
+def _share(batch: BatchModel) -> Any:
+    """Return the workers' part of a call: ``share(worker, job)``, holding ``batch`` weakly.
+
+    (A strong reference from the worker threads would keep the batch alive, and its threads
+    with it, after its last user let go.)
+    """
+    ref = weakref.ref(batch)
+
+    def share(worker: int, job: _Job) -> None:
+        owner = ref()
+        if owner is not None:
+            owner._step(worker, job)
+    return share
 
 
 #: the files whose compiled code ends up in :func:`rk4_batch`: the model kernels and this one
-BATCH_SOURCES = KERNEL_SOURCES + ('batch.py',)
+BATCH_SOURCES = KERNEL_SOURCES + ('batch.py', 'crew.py')
 drop_stale_cache([rk4_batch], 'uvms_sim_ros.batch_sources.sha256', BATCH_SOURCES)
