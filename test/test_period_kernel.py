@@ -62,7 +62,7 @@ def _drive(loop, ticks, nan_at=None):
     ``nan_at``: at that tick the state is made NaN (the period diverges), then reset.
     """
     with loop.sim_lock:
-        loop._period_runner([s for s in loop.streams if hasattr(s, 'sample_steps')])
+        loop._period_runner()
         loop._apply_pending()
         loop._publish()
         for i in range(ticks):
@@ -122,7 +122,7 @@ def test_divergence_names_the_state_as_the_step_by_step_path_does():
     x = fast.model.initial_state()
     x[L.X_NU + 2] = np.inf
     with fast.sim_lock:
-        runner = fast._period_runner([fast.streams[1]])
+        runner = fast._period_runner()
         with pytest.raises(DivergenceError) as err:
             runner.run(x, fast.u, False, 0)
     slow = fast.model.stepper()
@@ -195,7 +195,7 @@ def test_output_layout_refuses_a_field_it_cannot_fill():
 def test_the_compiled_period_refuses_a_plan_longer_than_its_buffers():
     loop, _ = _loop(True, {}, ALL_ON)
     with loop.sim_lock:
-        runner = loop._period_runner([loop.streams[1]])
+        runner = loop._period_runner()
     r = runner
     status, _, _ = advance_period(
         *r._kp, loop.x, loop.u, False, 0, r.n_steps, r.dt, r._gear, r._plan,

@@ -152,6 +152,7 @@ class SimulationLoop:
         self.one_call = True
         self._runner: PeriodRunner | None = None
         self._runner_key: tuple[Any, ...] | None = None
+        self._samplers: list[Any] = []
         #: called (from the loop thread) when the run is over, e.g. to wake an executor
         self.on_finished: list[Callable[[], None]] = []
         #: the loop's SCHED_FIFO also lifts every other thread of the process (set by main())
@@ -196,7 +197,7 @@ class SimulationLoop:
         if self.recording is not None:
             self.recording.register_types(t for s in self.streams for t in s.topics)
         with self.sim_lock:
-            self._period_runner([s for s in self.streams if hasattr(s, 'sample_steps')])
+            self._period_runner()
             if self.demo_active:
                 self._demo_update()  # the demo's first command is part of the initial input
             self._apply_pending()
@@ -270,8 +271,8 @@ class SimulationLoop:
         if self.demo_active:
             self._demo_update()
         self._apply_pending()
-        samplers = [s for s in self.streams if hasattr(s, 'sample_steps')]
-        runner = self._period_runner(samplers)
+        runner = self._period_runner()
+        samplers = self._samplers
         if runner is not None:
             try:
                 x, data, row = runner.run(self.x, self.u, self.u_rate, self.step)
@@ -311,21 +312,22 @@ class SimulationLoop:
                              'stopping')
             self._finish()
 
-    def _period_runner(self, samplers: list[Any]) -> PeriodRunner | None:
-        """Return the compiled period of these samplers, or None for the step-by-step path.
+    def _period_runner(self) -> PeriodRunner | None:
+        """Return the compiled period of the streams, or None for the step-by-step path.
 
-        The compiled period serves no sampler or one :class:`SensorStream` whose samples it
-        can take (:attr:`SensorStream.one_call`), while :attr:`one_call` is true. It is built
-        (and compiled) at the first tick with these samplers, or by :meth:`start`.
+        Also keeps :attr:`_samplers`, the streams that sample. The compiled period serves no
+        sampler or one :class:`SensorStream` whose samples it can take
+        (:attr:`SensorStream.one_call`), while :attr:`one_call` is true. It is built (and
+        compiled) by :meth:`start`, or at the first tick after the streams changed.
         """
-        if not self.one_call or len(samplers) > 1:
-            return None
-        key = tuple(samplers)
+        key = (self.one_call, *self.streams)
         if key != self._runner_key:
             self._runner_key = key
+            self._samplers = samplers = [s for s in self.streams if hasattr(s, 'sample_steps')]
             self._runner = None
             sensors = samplers[0] if samplers else None
-            if sensors is None or (isinstance(sensors, SensorStream) and sensors.one_call):
+            if self.one_call and len(samplers) <= 1 and (
+                    sensors is None or (isinstance(sensors, SensorStream) and sensors.one_call)):
                 self._runner = PeriodRunner(self.model, self.encoder, self.n_steps, sensors)
                 self._runner.warm()
         return self._runner
