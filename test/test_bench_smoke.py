@@ -2,15 +2,22 @@
 # SPDX-License-Identifier: Apache-2.0
 """Smoke test of the model benchmark script (``uvms_benchmark --quick``): it runs and reports.
 
-No timing assertions (benchmarks are scripts, TEAM_NOTES): only that the tables, every joint
-model, the MuJoCo comparison (or the hint to install it) and the JSON figures are there.
+No timing assertions (speed is measured by the benchmark scripts, not by tests): only that the
+tables, every joint model, the MuJoCo comparison (or the hint to install it) and the JSON
+figures are there. Also the node benchmark's per-thread CPU reading.
 """
 
+import ctypes
 import json
 import math
+import os
 from pathlib import Path
 import subprocess
 import sys
+import threading
+import time
+
+from uvms_sim_ros.bench.node_bench import dds_cpu_seconds
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,3 +52,30 @@ def test_benchmark_quick_prints_the_table(tmp_path):
             value = data['us_wall'][f'{joint}/{case}']
             assert math.isfinite(value) and value > 0.0, (joint, case, value)
     assert ('mujoco/mj_step_n' in data['us_wall']) == have_mujoco
+
+
+def test_node_bench_counts_the_cpu_of_the_threads_named_dds():
+    """A thread that names itself dds.* and burns 0.3 s of CPU is counted; others are not."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    burned = [threading.Event(), threading.Event()]
+    stop = threading.Event()
+
+    def burn(name, seconds, done):
+        libc.prctl(15, name, 0, 0, 0)  # PR_SET_NAME: the name in /proc/<pid>/task/<tid>/stat
+        end = time.thread_time() + seconds
+        while time.thread_time() < end:
+            pass
+        done.set()
+        stop.wait()  # alive (and named) while the test reads /proc
+
+    before = dds_cpu_seconds(os.getpid())
+    threads = [threading.Thread(target=burn, args=(b'dds.probe', 0.3, burned[0])),
+               threading.Thread(target=burn, args=(b'other.probe', 0.3, burned[1]))]
+    for t in threads:
+        t.start()
+    assert all(done.wait(60.0) for done in burned)
+    got = dds_cpu_seconds(os.getpid()) - before
+    stop.set()
+    for t in threads:
+        t.join()
+    assert 0.25 <= got <= 0.5, got

@@ -47,7 +47,7 @@ from uvms_sim_ros.sim.pacing import (
     parse_histogram,
 )
 
-__all__ = ['main', 'run_case']
+__all__ = ['dds_cpu_seconds', 'main', 'run_case']
 
 SENSOR_NAMES = ('imu', 'dvl', 'pressure', 'encoders')
 
@@ -65,6 +65,27 @@ def _cpu_seconds(pid: int) -> float:
     with open(f'/proc/{pid}/stat', encoding='ascii') as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def dds_cpu_seconds(pid: int) -> float:
+    """Return utime + stime (s) of the threads of ``pid`` named ``dds.*`` (Fast DDS's own).
+
+    The rest of the process is the Python threads: the loop, which also runs the publishing
+    calls, and the executor. Linux /proc; a thread that ends in between is left out.
+    """
+    total = 0
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            with open(f'/proc/{pid}/task/{tid}/stat', encoding='ascii',
+                      errors='replace') as f:
+                stat = f.read()
+        except OSError:
+            continue
+        name = stat[stat.find('(') + 1:stat.rfind(')')]
+        if name.startswith('dds.'):
+            fields = stat.rsplit(')', 1)[1].split()
+            total += int(fields[11]) + int(fields[12])
+    return total / CLK_TCK
 
 
 def _rss_mb(pid: int) -> float:
@@ -197,6 +218,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         if timer is not None:
             timer.reset()
         cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
+        dds0 = dds_cpu_seconds(proc.pid)
         end = wall0 + duration
         # memory: from one minute into a long run (start-up allocations done), else the start
         rss_at = wall0 + (60.0 if duration > 120.0 else 0.0)
@@ -207,6 +229,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
                 rss0 = _rss_mb(proc.pid)
         rss1 = _rss_mb(proc.pid)
         cpu1, wall1 = _cpu_seconds(proc.pid), time.monotonic()
+        dds1 = dds_cpu_seconds(proc.pid)
         clock1 = listener.clock
         counts1 = dict(listener.counts)
         status = dict(listener.status)
@@ -236,6 +259,7 @@ def run_case(name: str, duration: float, rtf: float, record_dir: Path | None,
         'wall_s': round(wall, 3),
         'rtf_achieved': (clock1[1] - clock0[1]) / max(clock1[0] - clock0[0], 1e-9),
         'cpu_share_of_one_core': (cpu1 - cpu0) / wall,
+        'dds_threads_cpu_share': (dds1 - dds0) / wall,
         'topic_rates_hz': {k: (counts1[k] - counts0[k]) / wall for k in counts1},
         'exit_code': proc.returncode,
         'rss_mb_end': rss1,
@@ -286,14 +310,15 @@ def _cell(r: dict[str, Any], key: str, fmt: str) -> str:
 
 
 def _table(results: list[dict[str, Any]]) -> str:
-    lines = [f'{"case":<14} {"rec":<4} {"RTF":>8} {"CPU":>7} {"p50 ms":>8} {"p99 ms":>8} '
-             f'{"max ms":>8} {"late":>6} {"odom Hz":>8} {"imu Hz":>7}']
+    lines = [f'{"case":<14} {"rec":<4} {"RTF":>8} {"CPU":>7} {"DDS":>6} {"p50 ms":>8} '
+             f'{"p99 ms":>8} {"max ms":>8} {"late":>6} {"odom Hz":>8} {"imu Hz":>7}']
     for r in results:
         def f(key: str, fmt: str, r: dict[str, Any] = r) -> str:
             return _cell(r, key, fmt)
         lines.append(
             f'{r["case"]:<14} {"yes" if r["recording"] else "no":<4} '
             f'{r["rtf_achieved"]:>8.3f} {r["cpu_share_of_one_core"] * 100:>6.1f}% '
+            f'{r["dds_threads_cpu_share"] * 100:>5.1f}% '
             f'{f("lateness_p50_ms", ">8.3f"):>8} {f("lateness_p99_ms", ">8.3f"):>8} '
             f'{f("lateness_max_ms", ">8.3f"):>8} {f("late_ticks", ">6d"):>6} '
             f'{r["topic_rates_hz"]["odom"]:>8.1f} '
@@ -391,9 +416,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.keep_bags is None:
             shutil.rmtree(tmp, ignore_errors=True)
     print(_table(results))
-    print(f'(CPU = share of one core of the uvms_sim process; lateness = tick start after its '
-          f'deadline, 10 us bins, over the measured window; {os.cpu_count()} cores; load '
-          f'average {os.getloadavg()[0]:.2f})')
+    print('(CPU = share of one core of the uvms_sim process, DDS = the part of it in the '
+          'threads of Fast DDS; lateness = tick start after its deadline, 10 us bins, over the '
+          f'measured window; {os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f})')
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
     bad = [r['case'] for r in results if r['exit_code'] != 0]
