@@ -9,8 +9,9 @@ is a good part of the call. The workers of a :class:`Crew` therefore wait for th
 by spinning on an atomic counter, without the GIL, for up to :data:`SPIN_LOADS` loads (a
 fraction of a millisecond) after each call, and sleep on a condition variable only when no
 call came; a call made then pays the wake-up once. The work itself is claimed in chunks from
-an atomic counter (:func:`claim`), so the calling thread takes more chunks while a worker is
-still waking: whoever is free takes the next chunk.
+an atomic counter (``ctl[C_NEXT]`` through :func:`atomic_add` in compiled code, :func:`claim`
+from Python), so the calling thread takes more chunks while a worker is still waking:
+whoever is free takes the next chunk.
 
 The atomics are LLVM's (``atomicrmw add``, ``load atomic``, ``store atomic``, sequentially
 consistent) through numba intrinsics, so the kernels that use them stay cacheable.
@@ -148,7 +149,7 @@ class Crew:
     """
 
     def __init__(self, workers: int, work: Callable[[int, Any], Any]) -> None:
-        """Start the threads (they sleep until the first call)."""
+        """Start the threads (they spin briefly, then sleep until the first call)."""
         self.workers = int(workers)
         self.ctl = np.zeros(C_ACK + self.workers, dtype=np.int64)
         self._work = work
