@@ -17,7 +17,6 @@ import pytest
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
-from uvms_sim_ros.model.period_kernel import advance_period
 from uvms_sim_ros.model.sensor_params import load_sensor_params, SENSORS
 from uvms_sim_ros.model.sensors import IMU_BLOCK, IMU_DRAWS, SensorSuite
 from uvms_sim_ros.sim.config import load_node_defaults
@@ -196,12 +195,8 @@ def test_the_compiled_period_refuses_a_plan_longer_than_its_buffers():
     loop, _ = _loop(True, {}, ALL_ON)
     with loop.sim_lock:
         runner = loop._period_runner()
-    r = runner
-    status, _, _ = advance_period(
-        *r._kp, loop.x, loop.u, False, 0, r.n_steps, r.dt, r._gear, r._plan,
-        r._plan.shape[0] + 1, r._c, r._s, r._w, r._sc, r._sens_out, r._f64, r._u32, r._outs,
-        r._stamps, r._states, np.empty(L.NX), r._row, r._ext, r._useg, r._xd, r._mass,
-        r._aux, r._work)
+    status, _, _ = runner._call(loop.x, loop.u, False, 0, runner.n_steps,
+                                runner._plan.shape[0] + 1, runner._w, np.empty(L.NX))
     assert status == 3
 
 

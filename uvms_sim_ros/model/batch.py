@@ -290,11 +290,9 @@ class BatchModel:
     def _check_finite(u: np.ndarray) -> None:
         if np.isfinite(u).all():
             return
-        bad = np.argwhere(~np.isfinite(u))
-        if bad.size:
-            b, k, j = (int(v) for v in bad[0])
-            raise ValueError(f'input {L.INPUT_NAMES[j]} of system {b} at row {k} = '
-                             f'{u[b, k, j]!r} is not finite')
+        b, k, j = (int(v) for v in np.argwhere(~np.isfinite(u))[0])
+        raise ValueError(f'input {L.INPUT_NAMES[j]} of system {b} at row {k} = '
+                         f'{u[b, k, j]!r} is not finite')
 
     def _inputs(self, u: np.ndarray, t: float, h: float, n: int) -> np.ndarray:
         """Return u as a C-contiguous (B, m, NU_INPUT) array, checking shape and finiteness."""

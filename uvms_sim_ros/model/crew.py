@@ -9,9 +9,9 @@ is a good part of the call. The workers of a :class:`Crew` therefore wait for th
 by spinning on an atomic counter, without the GIL, for up to :data:`SPIN_LOADS` loads (a
 fraction of a millisecond) after each call, and sleep on a condition variable only when no
 call came; a call made then pays the wake-up once. The work itself is claimed in chunks from
-an atomic counter (``ctl[C_NEXT]`` through :func:`atomic_add` in compiled code, :func:`claim`
-from Python), so the calling thread takes more chunks while a worker is still waking:
-whoever is free takes the next chunk.
+an atomic counter (``ctl[C_NEXT]``, through :func:`atomic_add` in the compiled work), so the
+calling thread takes more chunks while a worker is still waking: whoever is free takes the
+next chunk.
 
 The atomics are LLVM's (``atomicrmw add``, ``load atomic``, ``store atomic``, sequentially
 consistent) through numba intrinsics, so the kernels that use them stay cacheable.
@@ -31,7 +31,7 @@ import numpy as np
 from uvms_sim_ros.model.jit import without_runtime
 
 __all__ = ['C_ACK', 'C_JOB', 'C_NEXT', 'Crew', 'SPIN_LOADS', 'atomic_add', 'atomic_load',
-           'atomic_store', 'claim']
+           'atomic_store']
 
 #: ctl (int64): the next chunk to claim, the number of the current call, then one
 #: acknowledgement per worker (the call number it finished)
@@ -92,12 +92,6 @@ def atomic_store(typingctx: Any, arr: Any, idx: Any, val: Any) -> Any:
 
 
 @_kernel
-def claim(ctl: np.ndarray) -> int:
-    """Return the next chunk to work on (the counter ctl[C_NEXT], then incremented)."""
-    return atomic_add(ctl, C_NEXT, 1)
-
-
-@_kernel
 def _publish(ctl: np.ndarray, job: int) -> None:
     """Reset the chunk counter and announce call ``job`` (in that order)."""
     atomic_store(ctl, C_NEXT, 0)
@@ -142,8 +136,9 @@ class Crew:
     """``workers`` threads that run ``work(worker, job)`` for every call of :meth:`run`.
 
     ``work(worker, job)`` is called with the worker's number (1 .. workers; the calling thread
-    is 0) and the job object of the call; it should claim its share with :func:`claim` on
-    :attr:`ctl` and release the GIL while it works (a compiled ``nogil`` kernel). Call
+    is 0) and the job object of the call; it should claim its share from ``ctl[C_NEXT]`` of
+    :attr:`ctl` with :func:`atomic_add` in a compiled ``nogil`` kernel (the GIL released
+    while it works). Call
     :meth:`close` when done (a :class:`~uvms_sim_ros.model.batch.BatchModel` does it when
     closed or garbage collected); the threads are daemons.
     """

@@ -402,6 +402,10 @@ class SensorSuite:
             return self._spare.pop(0)
         return self.imu_noise.rng.standard_normal(IMU_DRAWS * IMU_BLOCK)
 
+    def due_at(self, k: int) -> list[str]:
+        """Return the enabled sensors that sample at step k, in :data:`SENSORS` order."""
+        return [s for s in self.enabled if k % self.period[s] == 0]
+
     def sample_steps(self, k0: int, k1: int) -> list[int]:
         """Return the steps k in (k0, k1] at which some enabled sensor samples (sorted)."""
         steps: set[int] = set()
@@ -416,7 +420,7 @@ class SensorSuite:
         Returns the samples of the sensors due at k (a DVL dropout gives none).
         """
         out: list[Sample] = []
-        due = [s for s in self.enabled if k % self.period[s] == 0]
+        due = self.due_at(k)
         if not due:
             return out
         xdot = self.model.rhs(k * self.dt, x, u) if 'imu' in due else None
@@ -450,7 +454,7 @@ class SensorSuite:
         :meth:`set_message_scatter`; returns (IMU written, encoders written, the other
         samples). In sample order that is the IMU, the returned samples, the encoders.
         """
-        due = [s for s in self.enabled if k % self.period[s] == 0]
+        due = self.due_at(k)
         if not due:
             return False, False, []
         xdot = self._stepper.rhs(k * self.dt, x, u) if 'imu' in due else None

@@ -20,7 +20,6 @@ changes.
 
 from __future__ import annotations
 
-import math
 import struct
 from typing import Any
 
@@ -45,17 +44,12 @@ from uvms_sim_ros.model.period_kernel import (
     ST_SAMPLE,
 )
 from uvms_sim_ros.model.sensor_kernels import N_SCATTER, SC_ENC_STAMP, SC_IMU_STAMP
-from uvms_sim_ros.sim.sensors import SensorStream
+from uvms_sim_ros.sim.sensors import field_index, message_words, SensorStream
 from uvms_sim_ros.wire.outputs import OutputEncoder
 
 __all__ = ['OutputLayout', 'PeriodRunner']
 
 _NOUT = len(L.OUTPUT_COLUMNS)
-
-
-def _words(size: int) -> int:
-    """Bytes of a message of ``size`` bytes in the buffer: from 4 into an 8-byte word on."""
-    return 8 * math.ceil((size + 4) / 8)
 
 
 class OutputLayout:
@@ -75,7 +69,7 @@ class OutputLayout:
         spans, base = [], 4
         for data in probe[0]:
             spans.append((base, base + len(data)))
-            base += _words(len(data))
+            base += message_words(len(data))
         self.size = base - 4
         self.span = tuple(spans)
         data = np.zeros(self.size, dtype=np.uint8)
@@ -84,9 +78,9 @@ class OutputLayout:
         messages, values, stamp = probe
         for (lo, hi), msg in zip(spans, messages):
             data[lo:hi] = np.frombuffer(msg, dtype=np.uint8)
-            stamps.append(self._index(msg, stamp, lo, 4, once=True))
+            stamps.append(field_index(msg, stamp, lo, 4, 'output'))
             for src, value in enumerate(values):
-                at = self._index(msg, struct.pack('<d', value), lo, 8, once=False)
+                at = field_index(msg, struct.pack('<d', value), lo, 8, 'output', required=False)
                 if at >= 0:
                     outs.append((src, at))
         self.data = data
@@ -118,17 +112,6 @@ class OutputLayout:
         t_ns = (123_456_789_012_345 if which == 0 else 98_765_432_109_876)
         stamp = struct.pack('<iI', *divmod(t_ns, 1_000_000_000))
         return encoder.serialize(row, tau, t_ns), row + ext, stamp
-
-    @staticmethod
-    def _index(data: bytes, pattern: bytes, base: int, size: int, once: bool) -> int:
-        """Word index (``size`` bytes) of the one occurrence of pattern; -1 if absent."""
-        at = data.find(pattern)
-        if at < 0 and not once:
-            return -1
-        if at < 0 or data.find(pattern, at + 1) >= 0 or (base + at) % size:
-            raise RuntimeError(f'output message layout: a field at byte {at} is not where '
-                               'the compiled writer expects it: a bug')
-        return (base + at) // size
 
 
 class PeriodRunner:
@@ -200,15 +183,19 @@ class PeriodRunner:
         self._aux = np.zeros(12)
         self._work = np.zeros(N_WORK)
 
+    def _call(self, x: np.ndarray, u: np.ndarray, ramp: bool, k0: int, n: int, m: int,
+              w: np.ndarray, xout: np.ndarray) -> tuple[int, int, float]:
+        """Call :func:`advance_period` with this runner's buffers; return its status."""
+        return advance_period(
+            *self._kp, x, u, ramp, k0, n, self.dt, self._gear, self._plan, m, self._c, self._s,
+            w, self._sc, self._sens_out, self._f64, self._u32, self._outs, self._stamps,
+            self._states, xout, self._row, self._ext, self._useg, self._xd, self._mass,
+            self._aux, self._work)
+
     def warm(self) -> None:
         """Compile (or load) the period's kernel now: one step of x(0), nothing sampled."""
-        x = self.model.initial_state()
-        u = np.zeros(L.NU_INPUT)
-        status, _, _ = advance_period(
-            *self._kp, x, u, False, 0, 1, self.dt, self._gear, self._plan, 0, self._c,
-            self._s, self._w, self._sc, self._sens_out, self._f64, self._u32, self._outs,
-            self._stamps, self._states, np.empty(L.NX), self._row, self._ext, self._useg,
-            self._xd, self._mass, self._aux, self._work)
+        status, _, _ = self._call(self.model.initial_state(), np.zeros(L.NU_INPUT), False, 0,
+                                  1, 0, self._w, np.empty(L.NX))
         if status:
             raise RuntimeError(f'the compiled period refused x(0) (status {status}): a bug')
 
@@ -221,7 +208,7 @@ class PeriodRunner:
         sensor stream. Raises DivergenceError as the step-by-step path does; then nothing is
         sampled and the stream's noise is where it was.
         """
-        n, dt = self.n_steps, self.dt
+        n = self.n_steps
         sensors = self.sensors
         m, undo, plan = 0, None, None
         w = self._w
@@ -242,11 +229,7 @@ class PeriodRunner:
                         p[i, P_W] = offsets[i_imu]
                         i_imu += 1
         xout = np.empty(L.NX)
-        status, idx, tf = advance_period(
-            *self._kp, x, u, ramp, k0, n, dt, self._gear, self._plan, m, self._c, self._s, w,
-            self._sc, self._sens_out, self._f64, self._u32, self._outs, self._stamps,
-            self._states, xout, self._row, self._ext, self._useg, self._xd, self._mass,
-            self._aux, self._work)
+        status, idx, tf = self._call(x, u, ramp, k0, n, m, w, xout)
         if status:
             if undo is not None:
                 sensors.suite.restore_normals(undo)

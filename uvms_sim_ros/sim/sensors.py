@@ -33,7 +33,7 @@ from uvms_sim_ros.model.sensor_params import SensorParams
 from uvms_sim_ros.model.sensors import Sample, SensorSuite
 from uvms_sim_ros.wire.sensors import SENSOR_TOPICS, SensorEncoder
 
-__all__ = ['MessageBuffer', 'PeriodPlan', 'SensorStream']
+__all__ = ['MessageBuffer', 'PeriodPlan', 'SensorStream', 'field_index', 'message_words']
 
 #: largest cycle of sample patterns (steps) whose sample steps are cached
 _MAX_CYCLE = 100_000
@@ -42,6 +42,32 @@ _MAX_CYCLE = 100_000
 def _marker(i: int) -> float:
     """Return a probe value whose 8 bytes occur nowhere else in a message."""
     return -1.2345678901234567e-300 * (i + 3)
+
+
+def message_words(size: int) -> int:
+    """Bytes a message of ``size`` bytes takes in a buffer: from 4 into an 8-byte word on.
+
+    (So that every float64 of its CDR body, aligned to 8 after the 4-byte encapsulation
+    header, is an element of the buffer's float64 view.)
+    """
+    return 8 * math.ceil((size + 4) / 8)
+
+
+def field_index(data: bytes, pattern: bytes, base: int, size: int, what: str,
+                required: bool = True) -> int:
+    """Return the index, in a view of ``size`` bytes, of the one occurrence of pattern.
+
+    ``data`` is a probe message placed at byte ``base`` of its buffer. Raises RuntimeError
+    (naming the ``what`` layout: a bug) if pattern occurs twice, is misaligned, or is absent
+    while ``required``; returns -1 if it is absent and not required.
+    """
+    at = data.find(pattern)
+    if at < 0 and not required:
+        return -1
+    if at < 0 or data.find(pattern, at + 1) >= 0 or (base + at) % size:
+        raise RuntimeError(f'{what} message layout: a field at byte {at} is not where '
+                           'the compiled writer expects it: a bug')
+    return (base + at) // size
 
 
 class PeriodPlan(NamedTuple):
@@ -87,7 +113,7 @@ class MessageBuffer:
             m = [_marker(i) for i in range(8)]
             probes['encoders'] = (encoder.encode(Sample('encoders', probe_step, tuple(m)),
                                                  dt)[1], m)
-        size = sum(8 * math.ceil((len(data) + 4) / 8) for data, _ in probes.values())
+        size = sum(message_words(len(data)) for data, _ in probes.values())
         self.buf = np.zeros(max(size, 8), dtype=np.uint8)
         self.f64 = self.buf.view(np.float64)
         self.u32 = self.buf.view(np.uint32)
@@ -97,20 +123,12 @@ class MessageBuffer:
         for sensor, (data, markers) in probes.items():
             first, stamp_at = (SC_IMU, SC_IMU_STAMP) if sensor == 'imu' else (SC_ENC, SC_ENC_STAMP)
             self.buf[base:base + len(data)] = np.frombuffer(data, dtype=np.uint8)
-            self.scatter[stamp_at] = self._index(data, stamp, base, 4)
+            self.scatter[stamp_at] = field_index(data, stamp, base, 4, 'sensor')
             for i, value in enumerate(markers):
-                self.scatter[first + i] = self._index(data, struct.pack('<d', value), base, 8)
+                self.scatter[first + i] = field_index(data, struct.pack('<d', value), base, 8,
+                                                      'sensor')
             self.span[sensor] = (base, base + len(data))
-            base += 8 * math.ceil((len(data) + 4) / 8)
-
-    @staticmethod
-    def _index(data: bytes, pattern: bytes, base: int, size: int) -> int:
-        """Return the index, in a view of ``size`` bytes, of the one occurrence of pattern."""
-        at = data.find(pattern)
-        if at < 0 or data.find(pattern, at + 1) >= 0 or (base + at) % size:
-            raise RuntimeError(f'sensor message layout: a field at byte {at} is not where '
-                               'the compiled writer expects it: a bug')
-        return (base + at) // size
+            base += message_words(len(data))
 
     def message(self, sensor: str) -> bytes:
         """Return the bytes of the last message written for ``sensor``."""
@@ -149,21 +167,13 @@ class SensorStream:
                                            self._buffer.scatter)
         periods = list(self.suite.period.values())
         self._cycle = math.lcm(*periods) if periods else 1
-        self._steps: dict[tuple[int, int], tuple[int, ...]] = {}
         self._plans: dict[tuple[int, int], PeriodPlan] = {}
         self._imu_topic = SENSOR_TOPICS['imu'][0]
         self._enc_topic = SENSOR_TOPICS['encoders'][0]
 
     def sample_steps(self, k0: int, n: int) -> list[int]:
-        """Return the steps in (k0, k0 + n] at which a sensor samples."""
-        if self._cycle > _MAX_CYCLE:
-            return self.suite.sample_steps(k0, k0 + n)
-        key = (k0 % self._cycle, n)
-        offsets = self._steps.get(key)
-        if offsets is None:
-            offsets = tuple(k - k0 for k in self.suite.sample_steps(k0, k0 + n))
-            self._steps[key] = offsets
-        return [k0 + o for o in offsets]
+        """Return the steps in (k0, k0 + n] at which a sensor samples (:meth:`plan`)."""
+        return [k0 + o for o in self.plan(k0, n).offsets]
 
     @property
     def message_buffer(self) -> MessageBuffer | None:
@@ -189,7 +199,7 @@ class SensorStream:
             suite = self.suite
             offsets, flags, slow = [], [], []
             for k in suite.sample_steps(k0, k0 + n):
-                due = [s for s in suite.enabled if k % suite.period[s] == 0]
+                due = suite.due_at(k)
                 offsets.append(k - k0)
                 flags.append((PF_IMU if 'imu' in due else 0)
                              | (PF_ENC if 'encoders' in due else 0))
@@ -228,14 +238,8 @@ class SensorStream:
                 self.samples += 1
             return
         imu, enc, others = self.suite.sample_messages(k, x, u)
-        if imu:
-            q.append((k + latency['imu'], self._imu_topic, buffer.message('imu')))
-        for s in others:
-            topic, data = self.encoder.encode(s, self.dt)
-            q.append((k + latency[s.sensor], topic, data))
-        if enc:
-            q.append((k + latency['encoders'], self._enc_topic, buffer.message('encoders')))
-        self.samples += int(imu) + int(enc) + len(others)
+        self.enqueue(k, buffer.message('imu') if imu else None, others,
+                     buffer.message('encoders') if enc else None)
 
     def messages(self, loop: Any, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the queued messages due at the loop's current step (in sample order)."""
