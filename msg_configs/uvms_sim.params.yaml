@@ -100,6 +100,7 @@
       demo: ''                        # '' / false = off, 'default' / true = built-in demo
       duration: 0.0                   # s of simulation time, 0 = run until shut down
       thread_priority: 50             # SCHED_FIFO priority of the loop (0 = normal scheduling)
+      pin_cpu: true                   # with SCHED_FIFO: all the node's threads on the loop's CPU
       status_rate: 1.0                # Hz (wall clock) of ~/status
       max_force: 1000.0               # live; N, per component of cmd/wrench force
       max_torque: 500.0               # live; N m, per component of cmd/wrench torque

@@ -17,6 +17,7 @@ import pytest
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
+from uvms_sim_ros.model.period_kernel import advance_period
 from uvms_sim_ros.model.sensor_params import load_sensor_params, SENSORS
 from uvms_sim_ros.model.sensors import IMU_BLOCK, IMU_DRAWS, SensorSuite
 from uvms_sim_ros.sim.config import load_node_defaults
@@ -90,6 +91,7 @@ def test_one_call_gives_the_states_and_bytes_of_the_step_by_step_path(name):
     _drive(fast, 250)
     _drive(slow, 250)
     assert fast._runner is not None and slow._runner is None
+    assert fast._runner._kernel is not advance_period, 'through the overload, undispatched'
     assert np.array_equal(fast.x, slow.x)
     assert len(sent_fast) == len(sent_slow)
     for i, (a, b) in enumerate(zip(sent_fast, sent_slow)):

@@ -493,28 +493,11 @@ def test_without_realtime_permission_the_loop_runs_normally(make_sim, monkeypatc
     wait_until(lambda: c.status().get('thread_priority') == '0', what='status')
 
 
-def fifo_permitted():
-    """Tell whether this process may use SCHED_FIFO (probed in a short-lived thread)."""
-    result = []
-
-    def probe():
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))
-            result.append(True)
-        except PermissionError:
-            result.append(False)
-
-    t = threading.Thread(target=probe)
-    t.start()
-    t.join()
-    return result[0]
-
-
 def test_loop_priority_is_released_when_the_node_stops(make_sim):
     h = make_sim(node__real_time_factor=1.0)
     h.client.wait_sim(0.1)
     loop = h.sim.loop._thread.native_id
-    if fifo_permitted():
+    if dds_helpers.fifo_permitted():
         wait_until(lambda: os.sched_getscheduler(loop) == os.SCHED_FIFO, what='SCHED_FIFO')
         assert os.sched_getparam(loop).sched_priority == 50
     else:  # no root, no rtprio limit: normal scheduling, reported as priority 0

@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 
+import dds_helpers
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
@@ -101,6 +102,39 @@ def spin_until(executor, cond, what, timeout=WAIT):
     raise AssertionError(f'timed out after {timeout} s waiting for {what}')
 
 
+def node_threads(pid):
+    """Return ``{tid: (scheduling policy, allowed CPUs)}`` of the threads of process pid."""
+    out = {}
+    for name in os.listdir(f'/proc/{pid}/task'):
+        try:
+            out[int(name)] = (os.sched_getscheduler(int(name)), os.sched_getaffinity(int(name)))
+        except OSError:  # the thread ended in between
+            pass
+    return out
+
+
+def assert_pinned_while_realtime(pid):
+    """node.pin_cpu (default true): SCHED_FIFO puts every thread on the loop's one CPU.
+
+    Without the permission for SCHED_FIFO the node runs normally and pins nothing.
+    """
+    allowed = os.sched_getaffinity(0)
+    if not dds_helpers.fifo_permitted():
+        masks = {frozenset(m) for _, m in node_threads(pid).values()}
+        assert masks == {frozenset(allowed)}, masks
+        return
+    deadline = time.monotonic() + WAIT
+    while True:
+        threads = node_threads(pid)
+        fifo = [t for t, (policy, _) in threads.items() if policy == os.SCHED_FIFO]
+        masks = {frozenset(m) for _, m in threads.values()}
+        if len(fifo) == len(threads) > 1 and len(masks) == 1 and len(min(masks)) == 1:
+            assert min(masks) <= allowed, masks
+            return  # (lifted first, then pinned: wait for both)
+        assert time.monotonic() < deadline, f'threads not pinned: {threads}'
+        time.sleep(0.05)
+
+
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
     node, executor = client_context
@@ -115,6 +149,7 @@ def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
         pub = node.create_publisher(WrenchStamped, '/uvms/cmd/wrench', 10)
         spin_until(executor, lambda: 'odom' in last and pub.get_subscription_count() > 0,
                    'odom from the uvms_sim process')
+        assert_pinned_while_realtime(proc.pid)
         pause = node.create_client(SetBool, '/uvms/uvms_sim/pause')
         assert pause.wait_for_service(timeout_sec=WAIT)
         msg = WrenchStamped()
@@ -152,6 +187,27 @@ def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
     assert applied['u'][k][0] == 20.0
     assert applied['step'][k] % data.require_run_info().steps_per_control == 0
     assert data.odom['position'][-1][0] > 0.02
+
+
+def test_console_script_without_pin_cpu_leaves_the_threads_where_they_may_run(tmp_path):
+    proc, log = start_sim('-p', 'node.pin_cpu:=false', '-p', 'node.duration:=2.0',
+                          tmp_path=tmp_path)
+    try:
+        allowed = frozenset(os.sched_getaffinity(0))
+        deadline = time.monotonic() + WAIT
+        fifo = dds_helpers.fifo_permitted()
+        while fifo and proc.poll() is None:  # the loop's priority first
+            threads = node_threads(proc.pid)
+            if any(p == os.SCHED_FIFO for p, _ in threads.values()):
+                break
+            assert time.monotonic() < deadline, 'no thread at SCHED_FIFO'
+            time.sleep(0.05)
+        time.sleep(0.3)  # a dozen ticks at real-time priority
+        masks = {frozenset(m) for _, m in node_threads(proc.pid).values()}
+        assert masks == {allowed}, masks
+    finally:
+        rc, text = finish(proc, log, signal.SIGINT)
+    assert rc == 0, text
 
 
 def test_console_script_refuses_bad_configuration(tmp_path):

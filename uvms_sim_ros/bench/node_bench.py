@@ -106,6 +106,7 @@ class _Listener:
         from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
         from nav_msgs.msg import Odometry
         import rclpy
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import FluidPressure, Imu, JointState
 
@@ -125,7 +126,9 @@ class _Listener:
                                 ('sensors/encoders', JointState)):
                 self.counts[topic] = 0
                 self.node.create_subscription(kind, topic, self._counter(topic), qos)
-        self.node.create_subscription(Clock, '/clock', self._on_clock, 100)
+        # as every node with use_sim_time does (rclpy's TimeSource, rclcpp::ClockQoS)
+        clock_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.node.create_subscription(Clock, '/clock', self._on_clock, clock_qos)
         self.node.create_subscription(DiagnosticStatus, 'uvms_sim/status', self._on_status, 10)
         if scene:  # what RViz or Foxglove subscribes to
             from visualization_msgs.msg import MarkerArray

@@ -30,7 +30,8 @@ from typing import Any
 from numba import njit
 import numpy as np
 
-__all__ = ['INDEX', 'KERNEL_SOURCES', 'Mat3', 'Vec3', 'Vec6', 'drop_stale_cache', 'jit']
+__all__ = ['INDEX', 'KERNEL_SOURCES', 'Mat3', 'Vec3', 'Vec6', 'direct_entry', 'drop_stale_cache',
+           'jit']
 
 #: fast-math without 'nnan'/'ninf' (NaN and inf must survive so divergence is detected) and
 #: without 'reassoc' (compiled and cached code must give the same bits)
@@ -104,3 +105,21 @@ def drop_stale_cache(dispatchers: Iterable[Any], stamp_name: str = _STAMP,
         return True
     except (AttributeError, IndexError, OSError):  # pragma: no cover - see the docstring
         return False
+
+
+def direct_entry(dispatcher: Any, args: tuple[Any, ...]) -> Any:
+    """Return the compiled overload of ``dispatcher`` for the types of ``args``, or itself.
+
+    Calling a numba dispatcher types every argument to pick the overload; the overload's own
+    entry point (``overloads[signature].entry_point``) skips that and only unboxes. With the
+    caches cold, as at each tick of the node, that saved 29 µs of a 145 µs call of 33
+    arguments (docs/BENCHMARKS.md "One core for the node"). The caller must then pass
+    arguments of exactly these types (same dtypes, dimensions and layouts): nothing checks
+    them any more. Falls back to the dispatcher when that overload is not compiled yet or
+    numba lays its overloads out otherwise.
+    """
+    from numba import typeof
+    try:
+        return dispatcher.overloads[tuple(typeof(a) for a in args)].entry_point
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return dispatcher

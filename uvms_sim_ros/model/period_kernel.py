@@ -31,12 +31,13 @@ from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.jit import drop_stale_cache, KERNEL_SOURCES
 from uvms_sim_ros.model.sensor_kernels import measure, N_SCATTER, sensor_jit, write_stamp
 
-__all__ = ['EXT_MOTOR', 'N_EXT', 'P_FLAGS', 'P_STEP', 'P_W', 'PF_ENC', 'PF_IMU',
+__all__ = ['EXT_MOTOR', 'N_EXT', 'N_PLAN', 'P_FLAGS', 'P_STEP', 'P_W', 'PF_ENC', 'PF_IMU',
            'PERIOD_KERNEL_SOURCES', 'ST_MEASURE', 'ST_OUTPUT', 'ST_SAMPLE', 'advance_period']
 
 #: plan (int64, (m, 3)): per sample step in the period, its step k, flags, and the offset of
 #: the IMU's normals in ``w``
 P_STEP, P_FLAGS, P_W = 0, 1, 2
+N_PLAN = 3
 #: flags: the IMU samples, the encoders sample (others, such as the DVL, sample in Python)
 PF_IMU, PF_ENC = 1, 2
 #: ``ext`` (6): beta_1 / N, beta_2 / N, beta_dot_1 / N, beta_dot_2 / N, N tau_beta1,
@@ -102,7 +103,7 @@ def advance_period(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.nda
     Nothing is sampled unless every step succeeded.
     """
     t_end = (k0 + n) * dt
-    if (m < 0 or plan.shape[0] < m or plan.shape[1] != 3 or sc.shape[0] < m
+    if (m < 0 or plan.shape[0] < m or plan.shape[1] != N_PLAN or sc.shape[0] < m
             or sc.shape[1] != N_SCATTER or states.shape[0] < m or states.shape[1] != L.NX
             or xout.shape[0] != L.NX or row.shape[0] != _NOUT or ext.shape[0] != N_EXT
             or outs.shape[1] != 2):

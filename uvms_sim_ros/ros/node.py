@@ -19,6 +19,7 @@ parameter callbacks; the loop thread runs the ticks.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import re
@@ -141,6 +142,7 @@ class UVMSSimNode(Node):
         self._latched: set[str] = set()
         #: topics published to (latched or subscribed), and when to look again (monotonic s)
         self._subscribed: set[str] = set()
+        self._senders: dict[str, tuple[Any, Any]] = {}
         self._counts_due = 0.0
         self.get_logger().info('compiling the model (first start only; later starts load the '
                                'compiled kernels from the cache in about 1 s)...')
@@ -242,21 +244,27 @@ class UVMSSimNode(Node):
         """Publish the loop's serialized outputs to the topics someone subscribes to.
 
         The subscription counts are looked at every :data:`_COUNT_REFRESH` s of wall time, not
-        per message: a look costs about as much as a third of a publish.
+        per message: a look costs about as much as a third of a publish. The bytes go to each
+        publisher's handle (``publish_raw``, entered as ``Publisher.publish`` enters it, so the
+        publisher cannot be destroyed under it), without ``publish``'s type checks: the loop
+        hands over bytes only.
         """
-        publishers = self._out_pubs
         try:
             now = time.monotonic()
             if now >= self._counts_due:
                 latched = self._latched
-                self._subscribed = {t for t, p in publishers.items()
+                self._subscribed = {t for t, p in self._out_pubs.items()
                                     if t in latched or p.get_subscription_count()}
                 self._counts_due = now + _COUNT_REFRESH
                 self.loop.subscribed = self._subscribed  # the loop skips what nobody wants
-            subscribed = self._subscribed   # no /clock with node.publish_clock false
+                self._senders = {t: _raw_sender(self._out_pubs[t]) for t in self._subscribed}
+            senders = self._senders   # no /clock with node.publish_clock false
             for topic, cdr in items:
-                if topic in subscribed:
-                    publishers[topic].publish(cdr)
+                sender = senders.get(topic)
+                if sender is not None:
+                    handle, publish_raw = sender
+                    with handle:
+                        publish_raw(cdr)
         except Exception:  # noqa: BLE001 - the context was shut down under the loop
             if rclpy.ok(context=self.context):
                 raise
@@ -332,6 +340,19 @@ class UVMSSimNode(Node):
                 loop.intake.set_limit(name[len('node.'):], float(p.value))
             elif name == 'model.current':
                 loop.intake.set_param_current(np.array([float(v) for v in p.value]))
+
+
+def _raw_sender(pub: Any) -> tuple[Any, Any]:
+    """Return ``(handle, publish_raw)`` of an rclpy publisher (the node's fast path).
+
+    Where the handle has no ``publish_raw``, ``(contextlib.nullcontext(), pub.publish)``:
+    ``Publisher.publish`` takes serialized bytes too.
+    """
+    handle = getattr(pub, 'handle', None)
+    publish_raw = getattr(handle, 'publish_raw', None)
+    if publish_raw is None or not hasattr(handle, '__enter__'):
+        return contextlib.nullcontext(), pub.publish
+    return handle, publish_raw
 
 
 def _make_executor() -> Any:

@@ -69,6 +69,12 @@ NODE_SCHEMA: tuple[ParamSpec, ...] = (
           '(as ros2_control does; needs root or an rtprio limit, else a warning and '
           'normal scheduling); 0: normal scheduling. Dropped to normal scheduling '
           'when the loop cannot keep up', 0, 99),
+    _node('pin_cpu', 'bool', '',
+          'while the loop runs SCHED_FIFO (node.thread_priority) in a process of its own, '
+          'pin every thread of the process (loop, executor, Fast DDS) to the CPU the loop '
+          "runs on, so that the DDS threads work in the loop's idle time instead of waking "
+          'a second core for each message (choose the CPU with taskset -c N); false: the '
+          'scheduler places the threads'),
     _node('status_rate', 'float', 'Hz', 'rate of ~/status (wall clock)',
           0.0, 100.0, low_open=True),
     _node('max_force', 'float', 'N',
@@ -115,6 +121,7 @@ class NodeConfig:
     demo: str
     duration: float
     thread_priority: int
+    pin_cpu: bool
     status_rate: float
     max_force: float
     max_torque: float

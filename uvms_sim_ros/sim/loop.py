@@ -43,6 +43,7 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, STATE_NAMES, UVMSModel
 from uvms_sim_ros.model.drive import ramped
 from uvms_sim_ros.model.layout import U_CURRENT, U_CURRENT_RATE, U_MOTOR
+from uvms_sim_ros.sim.affinity import Pinning, thread_cpu
 from uvms_sim_ros.sim.commands import CommandIntake
 from uvms_sim_ros.sim.config import control_steps, NodeConfig
 from uvms_sim_ros.sim.current_ramp import CurrentRamp
@@ -72,12 +73,14 @@ class OutputStream(Protocol):
     ``topics`` lists ``(topic, msgtype)`` of everything the stream may emit (the ROS layer
     creates a publisher for each, the recorder learns the types); :meth:`messages` returns the
     messages due at the tick that ends at physics step ``loop.step`` (output ``row`` of
-    ``loop.x``, simulation time ``t_ns``), possibly none.
+    ``loop.x``, simulation time ``t_ns``), possibly none. ``row`` (OUTPUT_COLUMNS order: a
+    list, or on the compiled path the runner's array) is valid during the call only: a stream
+    that keeps a value copies it.
     """
 
     topics: tuple[tuple[str, str], ...]
 
-    def messages(self, loop: SimulationLoop, row: list[float],
+    def messages(self, loop: SimulationLoop, row: Sequence[float],
                  t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the ``(topic, CDR bytes)`` due now."""
         ...
@@ -160,6 +163,8 @@ class SimulationLoop:
         self._prio_active = False
         self._prio_failed = False
         self._prio_demoted = False
+        #: the process's threads on the loop's CPU while it runs SCHED_FIFO (node.pin_cpu)
+        self.pinning = Pinning()
         self._stop = threading.Event()
         self._wake = threading.Event()
         self._thread: threading.Thread | None = None
@@ -280,7 +285,7 @@ class SimulationLoop:
                 self._on_divergence(exc)
                 return
             self.ramp.advance()
-            self._advanced(x, row.tolist(), data)
+            self._advanced(x, row, data)
             return
         try:
             if samplers:
@@ -299,7 +304,7 @@ class SimulationLoop:
                     sampler.sample(k, xk, uk)
         self._advanced(x)
 
-    def _advanced(self, x: np.ndarray, row: list[float] | None = None,
+    def _advanced(self, x: np.ndarray, row: Sequence[float] | None = None,
                   data: Sequence[bytes] | None = None) -> None:
         """Take the state at the end of the period; publish; stop at ``node.duration``."""
         self.x = x
@@ -371,14 +376,14 @@ class SimulationLoop:
         if source is not None and self.recording is not None:
             self.recording.applied_input(self.t_ns(), self.step, self.dt, self.u, source)
 
-    def _publish(self, row: list[float] | None = None,
+    def _publish(self, row: Sequence[float] | None = None,
                  data: Sequence[bytes] | None = None) -> None:
         """Serialize the outputs at the current step once; publish and record the bytes.
 
         Each message is serialized from fixed-layout CDR templates (1-2 us per message
         against ~5-15 us for rclpy's conversion), unless the period's compiled call already
-        wrote them (``row`` and ``data`` given: the output row as a list and the four messages
-        of :data:`OUTPUT_ORDER`).
+        wrote them (``row`` and ``data`` given: the runner's output row, an array it reuses,
+        and the four messages of :data:`OUTPUT_ORDER`).
         """
         t_ns = self.t_ns()
         if data is None or row is None:
@@ -486,17 +491,24 @@ class SimulationLoop:
             # Every other thread of the process gets the priority just below: one preempted by
             # an unrelated process while it holds the GIL or a DDS lock that the loop needs
             # would otherwise block the loop (priority inversion), like `chrt -a` does.
-            for tid in self._helper_tids():
+            helpers = self._helper_tids()
+            for tid in helpers:
                 try:
                     os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(max(prio - 1, 1)))
                 except OSError:
                     pass
+            if self.cfg.pin_cpu and helpers:
+                # Fast DDS's threads then run after a tick, not on a core woken for them
+                me = threading.get_native_id()
+                self.pinning.pin([me, *helpers], thread_cpu(me))
         else:
-            for tid in (0, *self._helper_tids()):
+            helpers = self._helper_tids()
+            for tid in (0, *helpers):
                 try:
                     os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
                 except OSError:  # pragma: no cover - going back is always permitted
                     pass
+            self.pinning.restore([threading.get_native_id(), *helpers])
             self._prio_active = False
 
     def _helper_tids(self) -> list[int]:

@@ -12,9 +12,8 @@ re-anchored instead of bursting to catch up; such events are counted as ``overru
 from __future__ import annotations
 
 from collections.abc import Callable
+import math
 import time
-
-import numpy as np
 
 __all__ = ['LATE_THRESHOLD', 'LatenessStats', 'Pacer', 'histogram_percentile', 'ms_text',
            'parse_histogram']
@@ -61,7 +60,7 @@ class Pacer:
     def next_deadline(self) -> float:
         """Wall time (``clock``) of the next tick's deadline; ``-inf`` when rtf is 0."""
         if self.rtf <= 0.0:
-            return -np.inf
+            return -math.inf
         return self._anchor + (self._k + 1) * self.period / self.rtf
 
     def wait(self, should_stop: Callable[[], bool] | None = None) -> float | None:
@@ -98,7 +97,8 @@ class Pacer:
 class LatenessStats:
     """Histogram of tick lateness (10 microsecond bins up to 100 ms), total and per window.
 
-    ``add`` is O(1) and allocation-free; percentiles are read from the histograms.
+    ``add`` is O(1): the histograms are sparse, ``{bin: count}`` (plain Python: a tick of the
+    node pays no NumPy call for them); percentiles are read from the histograms.
     """
 
     BIN = 1.0e-5
@@ -106,8 +106,8 @@ class LatenessStats:
 
     def __init__(self) -> None:
         """Empty statistics."""
-        self._total = np.zeros(self.NBINS + 1, dtype=np.int64)
-        self._window = np.zeros(self.NBINS + 1, dtype=np.int64)
+        self._total: dict[int, int] = {}
+        self._window: dict[int, int] = {}
         self.count = 0
         self.late = 0
         self.max = 0.0
@@ -121,8 +121,9 @@ class LatenessStats:
             i = self.NBINS
         elif i < 0:
             i = 0
-        self._total[i] += 1
-        self._window[i] += 1
+        total, window = self._total, self._window
+        total[i] = total.get(i, 0) + 1
+        window[i] = window.get(i, 0) + 1
         self.count += 1
         self.window_count += 1
         if lateness > LATE_THRESHOLD:
@@ -132,22 +133,13 @@ class LatenessStats:
         if lateness > self.window_max:
             self.window_max = lateness
 
-    @classmethod
-    def _percentile(cls, hist: np.ndarray, count: int, q: float) -> float:
-        if count == 0:
-            return float('nan')
-        idx = int(np.searchsorted(np.cumsum(hist), q / 100.0 * count, side='left'))
-        if idx >= cls.NBINS:
-            return cls.NBINS * cls.BIN  # the overflow bin: at least the top (see ms_text)
-        return (idx + 0.5) * cls.BIN  # bin centre
-
     def percentile(self, q: float) -> float:
         """Return the q-th percentile of all recorded lateness (s, to 10 us); nan if empty."""
-        return self._percentile(self._total, self.count, q)
+        return histogram_percentile(self._total, q)
 
     def window_percentile(self, q: float) -> float:
         """Return the q-th percentile since the last :meth:`new_window` (s); nan if empty."""
-        return self._percentile(self._window, self.window_count, q)
+        return histogram_percentile(self._window, q)
 
     def histogram_text(self) -> str:
         """Return the cumulative histogram as ``'bin:count,...'`` (nonzero 10 us bins only).
@@ -155,12 +147,11 @@ class LatenessStats:
         Published in ``~/status`` so that a client can difference two snapshots and get exact
         percentiles over its own window (:func:`histogram_percentile`).
         """
-        idx = np.flatnonzero(self._total)
-        return ','.join(f'{i}:{c}' for i, c in zip(idx.tolist(), self._total[idx].tolist()))
+        return ','.join(f'{i}:{self._total[i]}' for i in sorted(self._total))
 
     def new_window(self) -> None:
         """Start a new window (after a status report)."""
-        self._window[:] = 0
+        self._window = {}
         self.window_count = 0
         self.window_max = 0.0
 

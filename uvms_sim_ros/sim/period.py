@@ -28,12 +28,14 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import UVMSModel
 from uvms_sim_ros.model.drive import ramped
+from uvms_sim_ros.model.jit import direct_entry
 from uvms_sim_ros.model.kernels import N_WORK
 from uvms_sim_ros.model.model import raise_on_step_status
 from uvms_sim_ros.model.period_kernel import (
     advance_period,
     EXT_MOTOR,
     N_EXT,
+    N_PLAN,
     P_FLAGS,
     P_STEP,
     P_W,
@@ -172,8 +174,16 @@ class PeriodRunner:
         else:
             self._c, self._s, self._sens_out = np.zeros(0), np.zeros(0), np.zeros(0)
             self._imu_span = self._enc_span = (0, 0)
+        # the messages' bytes as views of the buffer (bytes() of a view is the cheapest copy)
+        view = memoryview(self.buf)
+        self._out_views = tuple(view[lo:hi] for lo, hi in self.output_span)
+        self._imu_views = [view[at + self._imu_span[0]:at + self._imu_span[1]]
+                           for at in self._slot_at]
+        self._enc_views = [view[at + self._enc_span[0]:at + self._enc_span[1]]
+                           for at in self._slot_at]
         self._w = np.zeros(0)
-        self._plan = np.zeros((max(slots, 1), 3), dtype=np.int64)
+        self._plan = np.zeros((max(slots, 1), N_PLAN), dtype=np.int64)
+        self._plan_items = memoryview(self._plan.reshape(-1))
         self._states = np.zeros((max(slots, 1), L.NX))
         self._row = np.zeros(_NOUT)
         self._ext = np.zeros(N_EXT)
@@ -182,22 +192,35 @@ class PeriodRunner:
         self._mass = np.zeros((10, 10))
         self._aux = np.zeros(12)
         self._work = np.zeros(N_WORK)
+        #: the compiled period: the dispatcher until :meth:`warm` finds its overload
+        self._kernel: Any = advance_period
+
+    def _args(self, x: np.ndarray, u: np.ndarray, ramp: bool, k0: int, n: int, m: int,
+              w: np.ndarray, xout: np.ndarray) -> tuple[Any, ...]:
+        """Return the arguments of :func:`advance_period` with this runner's buffers."""
+        return (*self._kp, x, u, ramp, k0, n, self.dt, self._gear, self._plan, m, self._c,
+                self._s, w, self._sc, self._sens_out, self._f64, self._u32, self._outs,
+                self._stamps, self._states, xout, self._row, self._ext, self._useg, self._xd,
+                self._mass, self._aux, self._work)
 
     def _call(self, x: np.ndarray, u: np.ndarray, ramp: bool, k0: int, n: int, m: int,
               w: np.ndarray, xout: np.ndarray) -> tuple[int, int, float]:
-        """Call :func:`advance_period` with this runner's buffers; return its status."""
-        return advance_period(
-            *self._kp, x, u, ramp, k0, n, self.dt, self._gear, self._plan, m, self._c, self._s,
-            w, self._sc, self._sens_out, self._f64, self._u32, self._outs, self._stamps,
-            self._states, xout, self._row, self._ext, self._useg, self._xd, self._mass,
-            self._aux, self._work)
+        """Call :func:`advance_period` with this runner's buffers; return its status.
+
+        After :meth:`warm`, through the compiled overload's entry point
+        (:func:`~uvms_sim_ros.model.jit.direct_entry`): every argument has the type of the
+        warm call (float64 states, inputs and normals, Python scalars).
+        """
+        return self._kernel(*self._args(x, u, ramp, k0, n, m, w, xout))
 
     def warm(self) -> None:
         """Compile (or load) the period's kernel now: one step of x(0), nothing sampled."""
-        status, _, _ = self._call(self.model.initial_state(), np.zeros(L.NU_INPUT), False, 0,
-                                  1, 0, self._w, np.empty(L.NX))
+        args = self._args(self.model.initial_state(), np.zeros(L.NU_INPUT), False, 0, 1, 0,
+                          self._w, np.empty(L.NX))
+        status, _, _ = advance_period(*args)
         if status:
             raise RuntimeError(f'the compiled period refused x(0) (status {status}): a bug')
+        self._kernel = direct_entry(advance_period, args)
 
     def run(self, x: np.ndarray, u: np.ndarray, ramp: bool,
             k0: int) -> tuple[np.ndarray, list[bytes], np.ndarray]:
@@ -216,17 +239,18 @@ class PeriodRunner:
             plan = sensors.plan(k0, n)
             m = len(plan.offsets)
             if m:
-                p = self._plan
+                p = self._plan_items  # the plan array's items, without NumPy per item
                 offsets = []
                 if plan.n_imu:
                     w, offsets, undo = sensors.suite.imu_normals(plan.n_imu)
                 i_imu = 0
                 for i in range(m):
-                    p[i, P_STEP] = k0 + plan.offsets[i]
+                    row = N_PLAN * i
+                    p[row + P_STEP] = k0 + plan.offsets[i]
                     flags = plan.flags[i]
-                    p[i, P_FLAGS] = flags
+                    p[row + P_FLAGS] = flags
                     if flags & PF_IMU:
-                        p[i, P_W] = offsets[i_imu]
+                        p[row + P_W] = offsets[i_imu]
                         i_imu += 1
         xout = np.empty(L.NX)
         status, idx, tf = self._call(x, u, ramp, k0, n, m, w, xout)
@@ -236,21 +260,15 @@ class PeriodRunner:
             self._raise(status, idx, tf, xout)
         if m:
             self._enqueue(plan, k0, u, ramp)
-        buf = self.buf
-        data = [buf[lo:hi].tobytes() for lo, hi in self.output_span]
-        return xout, data, self._row
+        return xout, [bytes(v) for v in self._out_views], self._row
 
     def _enqueue(self, plan: Any, k0: int, u: np.ndarray, ramp: bool) -> None:
         """Queue the period's samples on the sensor stream, in time order."""
         sensors = self.sensors
-        buf = self.buf
-        ilo, ihi = self._imu_span
-        elo, ehi = self._enc_span
         for i, flags in enumerate(plan.flags):
             k = k0 + plan.offsets[i]
-            at = self._slot_at[i]
-            imu = buf[at + ilo:at + ihi].tobytes() if flags & PF_IMU else None
-            enc = buf[at + elo:at + ehi].tobytes() if flags & PF_ENC else None
+            imu = bytes(self._imu_views[i]) if flags & PF_IMU else None
+            enc = bytes(self._enc_views[i]) if flags & PF_ENC else None
             slow = []
             for name in plan.slow[i]:
                 uk = ramped(u, k - k0, self.dt) if ramp else u

@@ -18,7 +18,7 @@ it. No ROS import.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from uvms_sim_ros.model.layout import O_EE, O_POS, O_QUAT, U_CURRENT, U_WRENCH
@@ -85,7 +85,8 @@ class SceneStream:
         self._tick = 0
         self._last_step = -1
 
-    def messages(self, loop: object, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
+    def messages(self, loop: object, row: Sequence[float],
+                 t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the scene messages due at this tick (module docstring)."""
         out: list[tuple[str, bytes]] = []
         if not self._started:
@@ -107,18 +108,19 @@ class SceneStream:
                     out.append((MARKER_TOPIC, self.markers_cdr(row, getattr(loop, 'u', None),
                                                                t_ns)))
                 else:  # nobody looks: only the trail goes on, for a viewer that comes later
-                    self.trail.append((row[O_EE], row[O_EE + 1], row[O_EE + 2]))
+                    self.trail.append((float(row[O_EE]), float(row[O_EE + 1]),
+                                       float(row[O_EE + 2])))
             self._tick += 1
         return out
 
-    def markers_cdr(self, row: list[float], u: Any, t_ns: int) -> bytes:
+    def markers_cdr(self, row: Sequence[float], u: Any, t_ns: int) -> bytes:
         """Return the MarkerArray of one output row under the input row ``u`` (or None).
 
         Appends the end-effector position to the trail.
         """
-        self.trail.append((row[O_EE], row[O_EE + 1], row[O_EE + 2]))
-        p = row[O_POS:O_POS + 3]
-        q = row[O_QUAT:O_QUAT + 4]
+        self.trail.append((float(row[O_EE]), float(row[O_EE + 1]), float(row[O_EE + 2])))
+        p = [float(v) for v in row[O_POS:O_POS + 3]]
+        q = [float(v) for v in row[O_QUAT:O_QUAT + 4]]
         force = [0.0, 0.0, 0.0] if u is None else [float(v) for v in u[U_WRENCH][:3]]
         current = [0.0, 0.0, 0.0] if u is None else [float(v) for v in u[U_CURRENT]]
         f_world = rotate(q, force)

@@ -20,7 +20,7 @@ bytes are the same either way (``test/test_sensor_regression.py``).
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 import math
 import struct
 from typing import Any, NamedTuple
@@ -241,7 +241,7 @@ class SensorStream:
         self.enqueue(k, buffer.message('imu') if imu else None, others,
                      buffer.message('encoders') if enc else None)
 
-    def messages(self, loop: Any, row: list[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
+    def messages(self, loop: Any, row: Sequence[float], t_ns: int) -> Iterable[tuple[str, bytes]]:
         """Return the queued messages due at the loop's current step (in sample order)."""
         q = self._queue
         if not q:

@@ -101,6 +101,7 @@ class StatusTracker:
             'late_ticks_total': str(lat.late),
             'overruns_total': str(loop.pacer.overruns),
             'thread_priority': str(loop.priority_in_use),
+            'pinned_cpu': 'none' if loop.pinning.cpu is None else str(loop.pinning.cpu),
             'paused': str(loop.paused).lower(),
             'diverged': str(loop.diverged is not None).lower(),
             'rejected_total': str(rejected_total),
