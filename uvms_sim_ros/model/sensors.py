@@ -371,8 +371,13 @@ class SensorSuite:
         call is appended to ``w``). The suite counts them as used; ``restore_normals(undo)``
         takes that back (a period that diverged samples nothing).
         """
-        blocks = [self._w]
-        base, j = 0, self._wj
+        w, j = self._w, self._wj
+        end = j + count * IMU_DRAWS
+        if end <= w.size:  # the block in use has room (most calls)
+            self._wj = end
+            return w, list(range(j, end, IMU_DRAWS)), (w, j, [])
+        blocks = [w]
+        base = 0
         offsets = []
         for _ in range(count):
             if j + IMU_DRAWS > blocks[-1].size:

@@ -253,7 +253,7 @@ class PeriodRunner:
                         p[row + P_W] = offsets[i_imu]
                         i_imu += 1
         xout = np.empty(L.NX)
-        status, idx, tf = self._call(x, u, ramp, k0, n, m, w, xout)
+        status, idx, tf = self._kernel(*self._args(x, u, ramp, k0, n, m, w, xout))
         if status:
             if undo is not None:
                 sensors.suite.restore_normals(undo)

@@ -168,6 +168,9 @@ class SensorStream:
         periods = list(self.suite.period.values())
         self._cycle = math.lcm(*periods) if periods else 1
         self._plans: dict[tuple[int, int], PeriodPlan] = {}
+        #: whether queued messages may come due out of queue order (sensors' latencies differ)
+        self._reorders = (len(self.suite.enabled) > 1
+                          and any(v for v in self.suite.latency.values()))
         self._imu_topic = SENSOR_TOPICS['imu'][0]
         self._enc_topic = SENSOR_TOPICS['encoders'][0]
 
@@ -247,7 +250,7 @@ class SensorStream:
         if not q:
             return ()
         step = loop.step
-        if len(self.suite.enabled) > 1 and any(v for v in self.suite.latency.values()):
+        if self._reorders:
             due = [m for m in q if m[0] <= step]
             if due:
                 rest = [m for m in q if m[0] > step]
