@@ -34,8 +34,8 @@ from uvms_sim_ros.model.sensor_kernels import measure, N_SCATTER, sensor_jit, wr
 __all__ = ['EXT_MOTOR', 'N_EXT', 'N_PLAN', 'P_FLAGS', 'P_STEP', 'P_W', 'PF_ENC', 'PF_IMU',
            'PERIOD_KERNEL_SOURCES', 'ST_MEASURE', 'ST_OUTPUT', 'ST_SAMPLE', 'advance_period']
 
-#: plan (int64, (m, 3)): per sample step in the period, its step k, flags, and the offset of
-#: the IMU's normals in ``w``
+#: plan (int64, (m, N_PLAN)): per sample step in the period, its step k, flags, and the offset
+#: of the IMU's normals in ``w``
 P_STEP, P_FLAGS, P_W = 0, 1, 2
 N_PLAN = 3
 #: flags: the IMU samples, the encoders sample (others, such as the DVL, sample in Python)

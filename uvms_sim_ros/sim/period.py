@@ -245,12 +245,12 @@ class PeriodRunner:
                     w, offsets, undo = sensors.suite.imu_normals(plan.n_imu)
                 i_imu = 0
                 for i in range(m):
-                    row = N_PLAN * i
-                    p[row + P_STEP] = k0 + plan.offsets[i]
+                    at = N_PLAN * i
+                    p[at + P_STEP] = k0 + plan.offsets[i]
                     flags = plan.flags[i]
-                    p[row + P_FLAGS] = flags
+                    p[at + P_FLAGS] = flags
                     if flags & PF_IMU:
-                        p[row + P_W] = offsets[i_imu]
+                        p[at + P_W] = offsets[i_imu]
                         i_imu += 1
         xout = np.empty(L.NX)
         status, idx, tf = self._kernel(*self._args(x, u, ramp, k0, n, m, w, xout))
