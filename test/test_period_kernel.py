@@ -225,3 +225,22 @@ def test_tf_and_markers_are_built_only_when_wanted():
     assert not loop.wants('sensors/imu') and loop.wants(TF_TOPIC)
     loop.recording = object()  # recording: every topic is wanted
     assert loop.wants('sensors/imu')
+
+
+def test_direct_entry_is_the_compiled_overload_or_else_the_dispatcher():
+    from numba import njit
+    from uvms_sim_ros.model.jit import direct_entry
+
+    @njit
+    def axpy(a, x, y):
+        for i in range(x.shape[0]):
+            y[i] += a * x[i]
+        return y[0]
+
+    x, y = np.array([1.0, 2.0, 3.0]), np.ones(3)
+    assert direct_entry(axpy, (2.0, x, y)) is axpy, 'nothing compiled yet: the dispatcher'
+    assert axpy(2.0, x, y) == 3.0 and y.tolist() == [3.0, 5.0, 7.0]
+    entry = direct_entry(axpy, (2.0, x, y))
+    assert entry is not axpy
+    assert entry(2.0, x, y) == 5.0 and y.tolist() == [5.0, 9.0, 13.0]
+    assert direct_entry(axpy, (2, x, y)) is axpy, 'an int a: another signature, not compiled'
