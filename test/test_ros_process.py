@@ -167,6 +167,17 @@ def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
         spin_until(executor, future.done, 'the set_parameters service')
         result = future.result().results[0]
         assert not result.successful and 'real_time_factor' in result.reason
+        # as fast as possible: normal scheduling, every thread back on the process's mask
+        value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.0)
+        future = params.call_async(SetParameters.Request(parameters=[
+            ParameterMsg(name='node.real_time_factor', value=value)]))
+        spin_until(executor, future.done, 'the set_parameters service')
+        assert future.result().results[0].successful
+        allowed = frozenset(os.sched_getaffinity(0))
+        spin_until(executor, lambda: all(
+            policy != os.SCHED_FIFO and frozenset(mask) == allowed
+            for policy, mask in node_threads(proc.pid).values()),
+            'normal scheduling and no pinning at real_time_factor 0')
         future = pause.call_async(SetBool.Request(data=True))
         spin_until(executor, future.done, 'the pause service')
         assert future.result().success
