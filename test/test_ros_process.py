@@ -114,15 +114,15 @@ def node_threads(pid):
 
 
 def assert_pinned_while_realtime(pid):
-    """node.pin_cpu (default true): SCHED_FIFO puts every thread on the loop's one CPU.
+    """node.pin_cpu (default true): SCHED_FIFO puts every thread on one CPU; return it.
 
-    Without the permission for SCHED_FIFO the node runs normally and pins nothing.
+    Without the permission for SCHED_FIFO the node runs normally and pins nothing (None).
     """
     allowed = os.sched_getaffinity(0)
     if not dds_helpers.fifo_permitted():
         masks = {frozenset(m) for _, m in node_threads(pid).values()}
         assert masks == {frozenset(allowed)}, masks
-        return
+        return None
     deadline = time.monotonic() + WAIT
     while True:
         threads = node_threads(pid)
@@ -130,7 +130,7 @@ def assert_pinned_while_realtime(pid):
         masks = {frozenset(m) for _, m in threads.values()}
         if len(fifo) == len(threads) > 1 and len(masks) == 1 and len(min(masks)) == 1:
             assert min(masks) <= allowed, masks
-            return  # (lifted first, then pinned: wait for both)
+            return min(min(masks))  # (lifted first, then pinned: wait for both)
         assert time.monotonic() < deadline, f'threads not pinned: {threads}'
         time.sleep(0.05)
 
@@ -219,6 +219,26 @@ def test_console_script_without_pin_cpu_leaves_the_threads_where_they_may_run(tm
     finally:
         rc, text = finish(proc, log, signal.SIGINT)
     assert rc == 0, text
+
+
+def test_two_simulators_pin_themselves_to_different_cpus(tmp_path):
+    """A second simulator avoids the CPU a real-time process (the first) is pinned to."""
+    (tmp_path / 'a').mkdir()
+    (tmp_path / 'b').mkdir()
+    a, log_a = start_sim('-r', '__ns:=/a', tmp_path=tmp_path / 'a')
+    b = log_b = None
+    try:
+        cpu_a = assert_pinned_while_realtime(a.pid)
+        b, log_b = start_sim('-r', '__ns:=/b', '-p', 'node.publish_clock:=false',
+                             tmp_path=tmp_path / 'b')
+        cpu_b = assert_pinned_while_realtime(b.pid)
+        if cpu_a is not None and len(os.sched_getaffinity(0)) > 1:
+            assert cpu_a != cpu_b, f'both simulators on CPU {cpu_a}'
+    finally:
+        results = [finish(p, log, signal.SIGINT) for p, log in ((a, log_a), (b, log_b))
+                   if p is not None]
+    for rc, text in results:
+        assert rc == 0, text
 
 
 def test_console_script_refuses_bad_configuration(tmp_path):

@@ -2,14 +2,17 @@
 # SPDX-License-Identifier: Apache-2.0
 """CPU pinning of the node's threads (uvms_sim_ros/sim/affinity.py), on threads of this process.
 
-The node's own use (every thread of a ``uvms_sim`` process on its loop's CPU while the loop
-runs SCHED_FIFO) is tested on the console script in test_ros_process.py.
+The node's own use (every thread of a ``uvms_sim`` process on one CPU while the loop runs
+SCHED_FIFO, two simulators on two CPUs) is tested on the console script in
+test_ros_process.py.
 """
 
 import os
+import subprocess
+import sys
 import threading
 
-from uvms_sim_ros.sim.affinity import Pinning, thread_cpu
+from uvms_sim_ros.sim.affinity import choose_cpu, Pinning, realtime_pins, thread_cpu
 
 
 def _idle_thread():
@@ -91,3 +94,39 @@ def test_nothing_is_pinned_to_a_cpu_outside_the_mask():
     finally:
         done.set()
         t.join(10.0)
+
+
+def test_choose_cpu_prefers_a_cpu_no_other_realtime_process_is_pinned_to():
+    assert choose_cpu({0, 1, 2, 3}, 2, {}) == 2, 'nothing pinned anywhere: where the loop runs'
+    assert choose_cpu({0, 1, 2, 3}, 2, {2: 1}) == 0
+    assert choose_cpu({0, 1, 2, 3}, 3, {2: 1}) == 3
+    assert choose_cpu({0, 1}, 0, {0: 2, 1: 1}) == 1, 'fewest, not none'
+    assert choose_cpu({1}, 0, {1: 5}) == 1, 'the mask decides first'
+    assert choose_cpu(set(), 0, {}) == -1
+
+
+_CHILD = """
+import os, sys
+os.sched_setaffinity(0, {int(sys.argv[1])})
+try:
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))
+    print('fifo', flush=True)
+except PermissionError:
+    print('normal', flush=True)
+sys.stdin.read()
+"""
+
+
+def test_realtime_pins_counts_another_process_pinned_at_realtime_priority():
+    cpu = max(os.sched_getaffinity(0))
+    before = realtime_pins()
+    child = subprocess.Popen([sys.executable, '-c', _CHILD, str(cpu)], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, text=True)
+    try:
+        mode = child.stdout.readline().strip()
+        after = realtime_pins()
+    finally:
+        child.stdin.close()
+        child.wait(timeout=30)
+    assert mode in ('fifo', 'normal')
+    assert after.get(cpu, 0) == before.get(cpu, 0) + (1 if mode == 'fifo' else 0)

@@ -11,16 +11,20 @@ the others just below it (:meth:`~uvms_sim_ros.sim.loop.SimulationLoop._set_prio
 threads cannot preempt a tick: they run in the loop's idle time right after it, without a
 second core being woken (docs/BENCHMARKS.md "One core for the node").
 
-``node.pin_cpu`` turns this on; the CPU is the one the loop runs on when it gets its priority,
-within the process's affinity mask (choose it with ``taskset -c N``). Linux only: elsewhere
-nothing is pinned. No ROS import.
+``node.pin_cpu`` turns this on. The CPU is chosen within the process's affinity mask (so
+``taskset -c N`` chooses it) by :func:`choose_cpu`: the one with the fewest other processes
+that have a real-time thread pinned to it, so that several simulators on one machine spread
+over its cores; of those, the CPU the loop runs on. Linux only: elsewhere nothing is pinned.
+No ROS import.
 """
 
 from __future__ import annotations
 
 import os
 
-__all__ = ['Pinning', 'thread_cpu']
+__all__ = ['Pinning', 'choose_cpu', 'realtime_pins', 'thread_cpu']
+
+_REALTIME = tuple(getattr(os, name) for name in ('SCHED_FIFO', 'SCHED_RR') if hasattr(os, name))
 
 
 def thread_cpu(tid: int) -> int:
@@ -31,6 +35,49 @@ def thread_cpu(tid: int) -> int:
         return int(fields[36])  # field 39 of proc(5), 'processor'
     except (OSError, IndexError, ValueError):
         return -1
+
+
+def realtime_pins(proc: str = '/proc') -> dict[int, int]:
+    """Return ``{cpu: n}``: n other processes have a real-time thread pinned to that CPU.
+
+    A real-time thread is one at SCHED_FIFO or SCHED_RR; pinned, one whose affinity is a
+    single CPU. This process is left out, and so is whatever cannot be read (a process that
+    ends in between, another user's thread where the system hides it). One pass over
+    ``/proc``: about 1 ms for 120 threads.
+    """
+    me = os.getpid()
+    counts: dict[int, int] = {}
+    try:
+        pids = [int(p) for p in os.listdir(proc) if p.isdigit() and int(p) != me]
+    except OSError:
+        return counts
+    for pid in pids:
+        try:
+            tids = [int(t) for t in os.listdir(f'{proc}/{pid}/task')]
+        except OSError:
+            continue
+        cpus = set()
+        for tid in tids:
+            try:
+                if os.sched_getscheduler(tid) in _REALTIME:
+                    mask = os.sched_getaffinity(tid)
+                    if len(mask) == 1:
+                        cpus |= mask
+            except OSError:
+                continue
+        for cpu in cpus:
+            counts[cpu] = counts.get(cpu, 0) + 1
+    return counts
+
+
+def choose_cpu(allowed: set[int], current: int, pins: dict[int, int]) -> int:
+    """Return the CPU of ``allowed`` with the fewest ``pins`` (-1 if ``allowed`` is empty).
+
+    Of several with as few, ``current`` (the CPU the loop runs on), else the lowest.
+    """
+    if not allowed:
+        return -1
+    return min(allowed, key=lambda cpu: (pins.get(cpu, 0), cpu != current, cpu))
 
 
 class Pinning:

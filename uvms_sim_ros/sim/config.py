@@ -71,10 +71,11 @@ NODE_SCHEMA: tuple[ParamSpec, ...] = (
           'when the loop cannot keep up', 0, 99),
     _node('pin_cpu', 'bool', '',
           'while the loop runs SCHED_FIFO (node.thread_priority) in a process of its own, '
-          'pin every thread of the process (loop, executor, Fast DDS) to the CPU the loop '
-          "runs on, so that the DDS threads work in the loop's idle time instead of waking "
-          'a second core for each message (choose the CPU with taskset -c N); false: the '
-          'scheduler places the threads'),
+          'pin every thread of the process (loop, executor, Fast DDS) to one CPU, so that '
+          "the DDS threads work in the loop's idle time instead of waking a second core "
+          'for each message: of the CPUs the process may use (taskset -c N), the one with '
+          "the fewest other real-time processes pinned to it, the loop's own on a tie; "
+          'false: the scheduler places the threads'),
     _node('status_rate', 'float', 'Hz', 'rate of ~/status (wall clock)',
           0.0, 100.0, low_open=True),
     _node('max_force', 'float', 'N',

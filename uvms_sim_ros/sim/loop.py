@@ -43,7 +43,7 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import INPUT_NAMES, STATE_NAMES, UVMSModel
 from uvms_sim_ros.model.drive import ramped
 from uvms_sim_ros.model.layout import U_CURRENT, U_CURRENT_RATE, U_MOTOR
-from uvms_sim_ros.sim.affinity import Pinning, thread_cpu
+from uvms_sim_ros.sim.affinity import choose_cpu, Pinning, realtime_pins, thread_cpu
 from uvms_sim_ros.sim.commands import CommandIntake
 from uvms_sim_ros.sim.config import control_steps, NodeConfig
 from uvms_sim_ros.sim.current_ramp import CurrentRamp
@@ -498,9 +498,11 @@ class SimulationLoop:
                 except OSError:
                     pass
             if self.cfg.pin_cpu and helpers:
-                # Fast DDS's threads then run after a tick, not on a core woken for them
+                # Fast DDS's threads then run after a tick, not on a core woken for them; of
+                # the CPUs the process may use, one no other real-time process is pinned to
                 me = threading.get_native_id()
-                self.pinning.pin([me, *helpers], thread_cpu(me))
+                cpu = choose_cpu(os.sched_getaffinity(0), thread_cpu(me), realtime_pins())
+                self.pinning.pin([me, *helpers], cpu)
         else:
             helpers = self._helper_tids()
             for tid in (0, *helpers):
