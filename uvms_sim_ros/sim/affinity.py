@@ -37,7 +37,7 @@ def thread_cpu(tid: int) -> int:
         return -1
 
 
-def realtime_pins(proc: str = '/proc') -> dict[int, int]:
+def realtime_pins() -> dict[int, int]:
     """Return ``{cpu: n}``: n other processes have a real-time thread pinned to that CPU.
 
     A real-time thread is one at SCHED_FIFO or SCHED_RR; pinned, one whose affinity is a
@@ -48,12 +48,12 @@ def realtime_pins(proc: str = '/proc') -> dict[int, int]:
     me = os.getpid()
     counts: dict[int, int] = {}
     try:
-        pids = [int(p) for p in os.listdir(proc) if p.isdigit() and int(p) != me]
+        pids = [int(p) for p in os.listdir('/proc') if p.isdigit() and int(p) != me]
     except OSError:
         return counts
     for pid in pids:
         try:
-            tids = [int(t) for t in os.listdir(f'{proc}/{pid}/task')]
+            tids = [int(t) for t in os.listdir(f'/proc/{pid}/task')]
         except OSError:
             continue
         cpus = set()

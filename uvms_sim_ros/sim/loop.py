@@ -497,7 +497,7 @@ class SimulationLoop:
                     os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(max(prio - 1, 1)))
                 except OSError:
                     pass
-            if self.cfg.pin_cpu and helpers:
+            if self.cfg.pin_cpu and helpers and hasattr(os, 'sched_getaffinity'):
                 # Fast DDS's threads then run after a tick, not on a core woken for them; of
                 # the CPUs the process may use, one no other real-time process is pinned to
                 me = threading.get_native_id()
