@@ -15,6 +15,7 @@ import sys
 import time
 
 import dds_helpers
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
@@ -149,7 +150,13 @@ def test_console_script_over_dds_then_clean_exit(tmp_path, client_context, sig):
         pub = node.create_publisher(WrenchStamped, '/uvms/cmd/wrench', 10)
         spin_until(executor, lambda: 'odom' in last and pub.get_subscription_count() > 0,
                    'odom from the uvms_sim process')
-        assert_pinned_while_realtime(proc.pid)
+        cpu = assert_pinned_while_realtime(proc.pid)
+        status = {}
+        node.create_subscription(DiagnosticStatus, '/uvms/uvms_sim/status',
+                                 lambda m: status.update({v.key: v.value for v in m.values}), 10)
+        pinned = 'none' if cpu is None else str(cpu)
+        spin_until(executor, lambda: status.get('pinned_cpu') == pinned,
+                   f'~/status to report pinned_cpu {pinned}')
         pause = node.create_client(SetBool, '/uvms/uvms_sim/pause')
         assert pause.wait_for_service(timeout_sec=WAIT)
         msg = WrenchStamped()
