@@ -122,12 +122,9 @@ def advance_period(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.nda
         if ks <= k or ks > k0 + n:
             return 3, -1, k * dt
         _segment_input(u, ramp, k - k0, dt, useg)
-        if i == 0:
-            status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, x, useg, k * dt, dt, ks - k,
-                                      states[0], work)
-        else:
-            status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, states[i - 1], useg, k * dt,
-                                      dt, ks - k, states[i], work)
+        start = x if i == 0 else states[i - 1]
+        status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, start, useg, k * dt, dt, ks - k,
+                                  states[i], work)
         if status != 0:
             for j in range(L.NX):
                 xout[j] = states[i, j]
@@ -135,12 +132,9 @@ def advance_period(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.nda
         k = ks
     if k < k0 + n:
         _segment_input(u, ramp, k - k0, dt, useg)
-        if m == 0:
-            status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, x, useg, k * dt, dt,
-                                      k0 + n - k, xout, work)
-        else:
-            status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, states[m - 1], useg, k * dt,
-                                      dt, k0 + n - k, xout, work)
+        start = x if m == 0 else states[m - 1]
+        status, idx, tf = K.rk4_n(pf, iw, inert, jr, hs, hsl, start, useg, k * dt, dt,
+                                  k0 + n - k, xout, work)
         if status != 0:
             return status, idx, tf
     else:

@@ -499,7 +499,7 @@ class SimulationLoop:
                     pass
             if self.cfg.pin_cpu and helpers and hasattr(os, 'sched_getaffinity'):
                 # Fast DDS's threads then run after a tick, not on a core woken for them; of
-                # the CPUs the process may use, one no other real-time process is pinned to
+                # the CPUs the process may use, the one fewest real-time processes are pinned to
                 me = threading.get_native_id()
                 cpu = choose_cpu(os.sched_getaffinity(0), thread_cpu(me), realtime_pins())
                 self.pinning.pin([me, *helpers], cpu)
