@@ -60,10 +60,16 @@ def _sim_command() -> list[str]:
     return [found] if found else [sys.executable, '-m', 'uvms_sim_ros.ros.node']
 
 
+def _stat(path: str) -> tuple[str, list[str]]:
+    """Return the name and the fields after it of a ``/proc/.../stat`` file (proc(5))."""
+    with open(path, encoding='ascii', errors='replace') as f:
+        head, _, tail = f.read().rpartition(')')
+    return head[head.find('(') + 1:], tail.split()
+
+
 def _cpu_seconds(pid: int) -> float:
     """Return utime + stime (s) of process ``pid`` (Linux /proc)."""
-    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
+    fields = _stat(f'/proc/{pid}/stat')[1]
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
@@ -76,14 +82,10 @@ def dds_cpu_seconds(pid: int) -> float:
     total = 0
     for tid in os.listdir(f'/proc/{pid}/task'):
         try:
-            with open(f'/proc/{pid}/task/{tid}/stat', encoding='ascii',
-                      errors='replace') as f:
-                stat = f.read()
+            name, fields = _stat(f'/proc/{pid}/task/{tid}/stat')
         except OSError:
             continue
-        name = stat[stat.find('(') + 1:stat.rfind(')')]
         if name.startswith('dds.'):
-            fields = stat.rsplit(')', 1)[1].split()
             total += int(fields[11]) + int(fields[12])
     return total / CLK_TCK
 
