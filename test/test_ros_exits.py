@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """``uvms_sim`` exits: one line and status 2 for a bad --params-file, quiet repeated Ctrl-C."""
 
+import os
 import signal
 import subprocess
 import time
@@ -9,6 +10,7 @@ import time
 import pytest
 from test_ros_process import console_script, sim_env, start_sim, WAIT
 from uvms_sim_ros.bag.reader import open_bag
+from uvms_sim_ros.ros import node
 
 
 @pytest.mark.parametrize('content', [None, 'a: [\n'], ids=['missing', 'not YAML'])
@@ -53,3 +55,22 @@ def test_repeated_ctrl_c_during_shutdown_is_clean(tmp_path):
     assert 'Traceback' not in text, text
     assert (bag / 'metadata.yaml').exists(), text
     open_bag(bag).require('odom')
+
+
+def test_only_the_first_stop_signal_interrupts(capsys):
+    """The first SIGINT raises KeyboardInterrupt; any later SIGINT or SIGTERM only prints."""
+    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for sig in saved:
+            signal.signal(sig, node._first_stop)
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs at the next bytecode
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGINT):
+            os.kill(os.getpid(), sig)
+            time.sleep(0.05)
+        assert capsys.readouterr().err.count('already stopping') == 3
+        assert all(signal.getsignal(sig) is node._already_stopping for sig in saved)
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)

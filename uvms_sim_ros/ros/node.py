@@ -375,12 +375,22 @@ def _rcl_error_text(exc: BaseException) -> str:
     return ' '.join(text.replace('failed to initialize rcl: ', '').split())
 
 
-def _stopping(node: UVMSSimNode) -> None:
-    """Let a second Ctrl-C or SIGTERM during shutdown say so instead of interrupting it."""
-    def again(signum: int, frame: Any) -> None:
-        print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
+def _already_stopping(signum: int, frame: Any) -> None:
+    """Handler of every SIGINT or SIGTERM after the first: say so, interrupt nothing."""
+    print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
+
+
+def _first_stop(signum: int, frame: Any) -> None:
+    """Handler of the first SIGINT or SIGTERM: later ones only print (:func:`_already_stopping`).
+
+    Installed before ``rclpy.init``, whose own handlers call it after theirs (they wake the
+    executor and shut the context down).  It switches to the quiet handler before it raises,
+    so two signals that arrive together (``timeout`` signals the process and its group) raise
+    one KeyboardInterrupt: a second one could interrupt the shutdown that finalizes the bag.
+    """
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, again)
+        signal.signal(sig, _already_stopping)
+    raise KeyboardInterrupt
 
 
 def main(args: list[str] | None = None) -> int:
@@ -401,6 +411,8 @@ def main(args: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f'uvms_sim: invalid --params-file: {exc}', file=sys.stderr)
         return 2
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _first_stop)
     try:
         rclpy.init(args=args)
     except Exception as exc:  # noqa: BLE001 - RCLError: a bad --params-file or ROS argument
@@ -436,7 +448,8 @@ def main(args: list[str] | None = None) -> int:
         if rclpy.ok():
             raise
     finally:
-        _stopping(node)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, _already_stopping)
         node.stop()
         # the bag is final: nothing left to interrupt (no -2 exit), and no signal may queue
         # work into the executor while it is torn down: rclpy's EventsExecutor aborts the
