@@ -376,12 +376,12 @@ def _rcl_error_text(exc: BaseException) -> str:
 
 
 def _already_stopping(signum: int, frame: Any) -> None:
-    """Handler of every SIGINT or SIGTERM after the first: say so, interrupt nothing."""
+    """Say that the node is stopping (every SIGINT or SIGTERM after the first); interrupt nothing."""
     print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
 
 
 def _first_stop(signum: int, frame: Any) -> None:
-    """Handler of the first SIGINT or SIGTERM: later ones only print (:func:`_already_stopping`).
+    """Stop on the first SIGINT or SIGTERM; later ones only print (:func:`_already_stopping`).
 
     Installed before ``rclpy.init``, whose own handlers call it after theirs (they wake the
     executor and shut the context down).  It switches to the quiet handler before it raises,
