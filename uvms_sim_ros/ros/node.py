@@ -376,7 +376,7 @@ def _rcl_error_text(exc: BaseException) -> str:
 
 
 def _already_stopping(signum: int, frame: Any) -> None:
-    """Say that the node is stopping (every SIGINT or SIGTERM after the first); interrupt nothing."""
+    """Say that the node is stopping (any SIGINT or SIGTERM after the first); interrupt nothing."""
     print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
 
 
