@@ -43,6 +43,7 @@ import weakref
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
+from uvms_sim_ros.model import lanes
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model.crew import atomic_add, atomic_store, C_ACK, C_JOB, C_NEXT, Crew
 from uvms_sim_ros.model.jit import drop_stale_cache, jit, KERNEL_SOURCES
@@ -50,7 +51,8 @@ from uvms_sim_ros.model.kernel_data import KernelArgs
 from uvms_sim_ros.model.model import UVMSModel
 from uvms_sim_ros.model.params import UVMSParams
 
-__all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'rk4_batch', 'stack_kernel_args']
+__all__ = ['BatchArgs', 'BatchModel', 'BatchStatus', 'lane_groups', 'rk4_batch',
+           'stack_kernel_args']
 
 #: rk4_batch status of a system that has not failed
 OK = 0
@@ -105,22 +107,60 @@ def stack_kernel_args(kps: Sequence[KernelArgs]) -> BatchArgs:
 
 
 @jit
+def _rk4_system(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
+                hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
+                t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
+                index: np.ndarray, times: np.ndarray, work: np.ndarray, b: int) -> None:
+    """Step system b alone with ``kernels.rk4_n`` (a failed one passes its row through)."""
+    if status[b] != OK:
+        for k in range(x.shape[1]):
+            out[b, k] = x[b, k]
+        return
+    rows = nhs[b]
+    st, idx, tf = K.rk4_n(pf[b], iw[b], inert[b], jr[b], hs[b, :4 * rows].reshape((rows, 4)),
+                          hsl[b], x[b], us[b], t0, dt, n, out[b], work)
+    status[b] = st
+    index[b] = idx
+    times[b] = tf
+
+
+@jit
+def _lanes_apply(members: np.ndarray, nreal: int, us: np.ndarray, status: np.ndarray) -> bool:
+    """True if a lane group can take this call: no member failed, no current rate in us."""
+    for l in range(nreal):
+        b = members[l]
+        if status[b] != OK:
+            return False
+        for j in range(us.shape[1]):
+            for k in range(L.IU_CURRENT_RATE, L.IU_CURRENT_RATE + 3):
+                if us[b, j, k] != 0.0:
+                    return False
+    return True
+
+
+@jit
 def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
               hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
               t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
               index: np.ndarray, times: np.ndarray, work: np.ndarray, ctl: np.ndarray,
-              announce: int) -> int:
-    """Advance the systems of the chunks this caller claims by n RK4 steps (rk4_n).
+              announce: int, groups: np.ndarray, gsize: np.ndarray, garr: np.ndarray,
+              singles: np.ndarray) -> int:
+    """Advance the systems of the work items this caller claims by n RK4 steps.
 
     x, out: (B, NX) states before and after; us: (B, m, NU_INPUT) input rows per system (step
     k holds row min(k, m - 1), as rk4_n); status, index, times: (B,) per system, in and out:
     a system whose status is not 0 is skipped (its ``out`` row is its ``x`` row), one that
     fails now gets rk4_n's (status, index, time). work: (N_WORK,) scratch of this caller.
-    ctl: the int64 control array of a :class:`~uvms_sim_ros.model.crew.Crew` (or any with
-    ctl[C_NEXT] = 0 for a caller alone): chunks of CHUNK systems are claimed from its counter
-    until none is left, by every thread of the call; ``announce`` > 0 is first stored into
-    ctl[C_JOB] (the call's number, :meth:`Crew.run`). Returns the number of systems stepped,
-    or -1 if an array's first axis is not B.
+    The items: the G lane groups ``groups`` (G, LANES) system indices (a group's first
+    ``gsize`` are its members, the rest repeat one), each with its array ``garr[g]``
+    (:mod:`~uvms_sim_ros.model.lanes`), stepped by ``lanes.rk4_lanes`` or, if that cannot
+    take the call or a lane fails, member by member by ``rk4_n``; then ``singles``, the other
+    systems, in chunks of CHUNK stepped by ``rk4_n``. ctl: the int64 control array of a
+    :class:`~uvms_sim_ros.model.crew.Crew` (or any with ctl[C_NEXT] = 0 for a caller alone):
+    items are claimed from its counter until none is left, by every thread of the call;
+    ``announce`` > 0 is first stored into ctl[C_JOB] (the call's number,
+    :meth:`Crew.run`). Returns the number of systems stepped, or -1 if an array's first axis
+    is not B.
     """
     if announce > 0:
         atomic_store(ctl, C_JOB, announce)
@@ -131,25 +171,62 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
             or hs.shape[0] != nsys or nhs.shape[0] != nsys or hsl.shape[0] != nsys):
         return -1
     stepped = 0
-    chunks = (nsys + CHUNK - 1) // CHUNK
+    ngroups = groups.shape[0]
+    items = ngroups + (singles.shape[0] + CHUNK - 1) // CHUNK
+    t_end = t0 + n * dt if n > 0 else t0
     while True:
         c = atomic_add(ctl, C_NEXT, 1)
-        if c >= chunks:
+        if c >= items:
             break
-        for b in range(c * CHUNK, min((c + 1) * CHUNK, nsys)):
-            if status[b] != OK:
-                for k in range(x.shape[1]):
-                    out[b, k] = x[b, k]
-                continue
-            rows = nhs[b]
-            st, idx, tf = K.rk4_n(pf[b], iw[b], inert[b], jr[b],
-                                  hs[b, :4 * rows].reshape((rows, 4)), hsl[b], x[b], us[b], t0,
-                                  dt, n, out[b], work)
-            status[b] = st
-            index[b] = idx
-            times[b] = tf
+        if c < ngroups:
+            members = groups[c]
+            nreal = gsize[c]
+            if _lanes_apply(members, nreal, us, status) and lanes.rk4_lanes(
+                    garr[c], iw[members[0]], x, us, members, nreal, dt, n, out):
+                for k in range(nreal):
+                    index[members[k]] = -1
+                    times[members[k]] = t_end
+            else:
+                for k in range(nreal):
+                    _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out,
+                                status, index, times, work, members[k])
+            stepped += nreal
+            continue
+        s0 = (c - ngroups) * CHUNK
+        for k in range(s0, min(s0 + CHUNK, singles.shape[0])):
+            _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status, index,
+                        times, work, singles[k])
             stepped += 1
     return stepped
+
+
+def lane_groups(models: Sequence[UVMSModel]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                      np.ndarray]:
+    """Split B systems into lane groups and singles: (groups, gsize, garr, singles).
+
+    A system joins a lane group when its configuration is one the lane kernel steps
+    (``lanes.lanes_supported``) in a constant current; groups hold up to LANES systems with
+    the same switches ``iw``, in index order. The others are singles, stepped by rk4_n.
+    """
+    classes: dict[tuple[int, ...], list[int]] = {}
+    singles: list[int] = []
+    for b, m in enumerate(models):
+        iw = m.kp.iw
+        if (m.current.constant and lanes.lanes_supported(iw)
+                and m.kp.hs.shape[0] == lanes.HULL_ROWS):
+            classes.setdefault(tuple(int(v) for v in iw), []).append(b)
+        else:
+            singles.append(b)
+    chunks = [ids[k:k + lanes.LANES] for ids in classes.values()
+              for k in range(0, len(ids), lanes.LANES)]
+    groups = np.zeros((len(chunks), lanes.LANES), dtype=np.intp)
+    gsize = np.zeros(len(chunks), dtype=np.intp)
+    garr = np.zeros((len(chunks), lanes.N_LANE_GROUP))
+    for g, ids in enumerate(chunks):
+        groups[g] = ids + [ids[-1]] * (lanes.LANES - len(ids))
+        gsize[g] = len(ids)
+        lanes.lane_params([models[b].kp for b in ids], garr[g])
+    return groups, gsize, garr, np.array(singles, dtype=np.intp)
 
 
 class _Job(NamedTuple):
@@ -234,6 +311,8 @@ class BatchModel:
         #: every system in a constant current: a held actuator row is one full row
         self._constant_currents = all(m.current.constant for m in self.models)
         self._work = np.empty((self.threads, K.N_WORK))
+        #: the lane groups (lanes.rk4_lanes) and the systems stepped alone (rk4_n)
+        self._groups, self._gsize, self._garr, self._singles = lane_groups(self.models)
         #: the control array of a call on the calling thread alone
         self._solo = np.zeros(C_ACK, dtype=np.int64)
         self._crew = Crew(self.threads - 1, _share(self)) if self.threads > 1 else None
@@ -353,7 +432,8 @@ class BatchModel:
         job.counts[thread] = rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, job.x,
                                        job.us, job.t, job.dt, job.n, job.out, s.status,
                                        s.state_index, s.time, self._work[thread], job.ctl,
-                                       announce)
+                                       announce, self._groups, self._gsize, self._garr,
+                                       self._singles)
 
 
 def _share(batch: BatchModel) -> Any:
@@ -372,5 +452,5 @@ def _share(batch: BatchModel) -> Any:
 
 
 #: the files whose compiled code ends up in :func:`rk4_batch`: the model kernels and this one
-BATCH_SOURCES = KERNEL_SOURCES + ('batch.py', 'crew.py')
+BATCH_SOURCES = KERNEL_SOURCES + ('lanes.py', 'batch.py', 'crew.py')
 drop_stale_cache([rk4_batch], 'uvms_sim_ros.batch_sources.sha256', BATCH_SOURCES)

@@ -112,13 +112,44 @@ def cylinder(pf: np.ndarray, iw: np.ndarray, V: Vec6, s0: float, length: float, 
 
     V: body twist relative to the water.  Returns the external wrench at the body origin
     and the VIV phase rate 2 pi St U / D (docs/MODEL.md §5.4, §5.6; eqs 27-29 corrected).
+    The arithmetic is :func:`cylinder_law`'s; this takes the cosine of the lift.
+    """
+    cos_lift = 0.0
+    if with_viv == 1:
+        if iw[I_VIV_PAPER] == 1:
+            # eq 28 literal: the lift oscillates at omega_vs t + theta
+            U, _, _ = cross_flow(V, s0 + 0.5 * length)
+            cos_lift = math.cos(2.0 * math.pi * pf[P_ST] * U / diam * t + pf[P_VIV_PHASE0])
+        else:
+            cos_lift = math.cos(phase)
+    return cylinder_law(pf[P_RHO], pf[P_C_D], pf[P_C_L], pf[P_ST], iw[I_DRAG], iw[I_VIV_PAPER],
+                        V, s0, length, diam, with_viv, cos_lift)
+
+
+@jit
+def cross_flow(V: Vec6, sx: float) -> tuple[float, float, float]:
+    """Cross-flow speed U and velocity (0, py, pz) of the point (sx, 0, 0) of twist V."""
+    py = V[4] + V[2] * sx
+    pz = V[5] - V[1] * sx
+    return math.sqrt(py * py + pz * pz), py, pz
+
+
+@jit
+def cylinder_law(rho: float, c_d: float, c_l: float, st: float, drag: int, viv_paper: int,
+                 V: Vec6, s0: float, length: float, diam: float, with_viv: int,
+                 cos_lift: float) -> tuple[Vec6, float]:
+    """:func:`cylinder` from its coefficients and the cosine of the lift's phase.
+
+    rho (kg/m^3), C_d, C_l, St; ``drag``, ``viv_paper`` and ``with_viv`` are 0 or 1;
+    ``cos_lift`` is cos(phase) ('standard') or cos(omega_vs t + theta) ('paper').  No call
+    into libm: the batch's lane kernel vectorizes it (:mod:`uvms_sim_ros.model.lanes`).
     """
     wx, wy, wz, vx, vy, vz = V
     fy = fz = my = mz = 0.0
-    if iw[I_DRAG] == 1:
+    if drag == 1:
         half = 0.5 * length
         mid = s0 + half
-        kq = 0.5 * pf[P_RHO] * pf[P_C_D] * diam * half
+        kq = 0.5 * rho * c_d * diam * half
         for g in range(8):
             sx = mid + half * GL_X[g]
             # velocity of the point (sx, 0, 0): v + omega x r; cross-flow part (0, py, pz)
@@ -133,16 +164,13 @@ def cylinder(pf: np.ndarray, iw: np.ndarray, V: Vec6, s0: float, length: float, 
     rate = 0.0
     if with_viv == 1:
         cx = s0 + 0.5 * length
-        py = vy + wz * cx
-        pz = vz - wy * cx
-        U = math.sqrt(py * py + pz * pz)
-        rate = 2.0 * math.pi * pf[P_ST] * U / diam
-        if iw[I_VIV_PAPER] == 1:
+        U, py, pz = cross_flow(V, cx)
+        rate = 2.0 * math.pi * st * U / diam
+        if viv_paper == 1:
             # eq 28 literal: (pi/4) C_l rho D U^2 cos(omega_vs t + theta), per unit length
-            amp = (0.25 * math.pi * pf[P_C_L] * pf[P_RHO] * diam * U
-                   * math.cos(rate * t + pf[P_VIV_PHASE0]))
+            amp = 0.25 * math.pi * c_l * rho * diam * U * cos_lift
         else:
-            amp = 0.5 * pf[P_RHO] * pf[P_C_L] * diam * length * U * math.cos(phase)
+            amp = 0.5 * rho * c_l * diam * length * U * cos_lift
         # lift along e_x x v_perp = (0, -pz, py), applied at the centre
         ly = -amp * pz
         lz = amp * py
@@ -156,8 +184,19 @@ def cylinder(pf: np.ndarray, iw: np.ndarray, V: Vec6, s0: float, length: float, 
 @jit
 def friction_torque(pf: np.ndarray, w: float) -> float:
     """Stribeck motor friction f(beta_dot), eqs 21-22; sig(x) = tanh(lambda x / 2) (§4.4)."""
-    return math.tanh(0.5 * pf[P_LAMBDA_F] * w) * (
-        pf[P_F_C] + pf[P_F_S] * math.exp(-((abs(w) / pf[P_V_S]) ** pf[P_MU_S])))
+    sig, level = stribeck_factors(pf, w)
+    return sig * level
+
+
+@jit
+def stribeck_factors(pf: np.ndarray, w: float) -> tuple[float, float]:
+    """The two factors of :func:`friction_torque`: sig(w) and F_C + F_S exp(-(|w|/v_s)^mu_s).
+
+    Kept apart for the batch's lane kernel, which takes them (the calls into libm) in a loop
+    of their own and multiplies them where ``friction_torque`` does.
+    """
+    return (math.tanh(0.5 * pf[P_LAMBDA_F] * w),
+            pf[P_F_C] + pf[P_F_S] * math.exp(-((abs(w) / pf[P_V_S]) ** pf[P_MU_S])))
 
 
 @jit

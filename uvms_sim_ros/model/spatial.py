@@ -91,7 +91,13 @@ def bias(inert: np.ndarray, k: int, V: Vec6, A: Vec6) -> Vec6:
 @jit
 def vel_bias(inert: np.ndarray, k: int, V: Vec6) -> Vec6:
     """Velocity-product wrench V x* (Ib V) of body k: :func:`bias` for zero acceleration."""
-    h0, h1, h2, h3, h4, h5 = mv(inert, _IB, k, V)
+    return cross_force(V, mv(inert, _IB, k, V))
+
+
+@jit
+def cross_force(V: Vec6, h: Vec6) -> Vec6:
+    """Spatial force cross product V x* h ([S] 2.31), h = [n; f] (a momentum)."""
+    h0, h1, h2, h3, h4, h5 = h
     wx, wy, wz, vx, vy, vz = V
     return (wy * h2 - wz * h1 + vy * h5 - vz * h4,
             wz * h0 - wx * h2 + vz * h3 - vx * h5,

@@ -1,0 +1,612 @@
+# Copyright 2026 uvms_sim_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The batch's lane kernel: W systems stepped together, one SIMD lane each (docs/MODEL.md §9).
+
+:func:`rk4_lanes` takes n RK4 steps of W systems that share their switches (``iw``) and
+differ in their parameters, states and inputs. Every array holds the systems along its last
+axis (structure of arrays: ``X[k, l]`` is state k of lane l), and the right-hand side
+:func:`rhs_lanes` is a sequence of loops over the lanes whose bodies are straight-line
+arithmetic, so that LLVM vectorizes them (4 lanes per AVX2 instruction). The calls into libm
+(cos, sin, tanh, exp, pow) are gathered into one loop of their own, which does not vectorize.
+
+It is a transcription of ``kernels.rhs_into`` and ``kernels.rk4_n`` for the configurations of
+:func:`lanes_supported`, with the same operations in the same order, through the same helpers
+where they take values (``spatial.joint_child``, ``xf``, ``cross_force``; the constitutive laws
+``forces.cylinder_law``, ``friction_torque``, ``joint_torque``; the generated ``solve8``'s
+twin ``solve8_lanes``): a system gives bit for bit the states of ``rk4_n``, which the tests
+check. The helpers here that index arrays (``_mv``, ``_block3``, ``_add_child_inertia``,
+``_hydrostatic``) repeat the arithmetic of their ``spatial``/``forces`` namesakes with a lane
+index added: a view per lane would hide the unit stride from the vectorizer.
+
+What falls outside (rigid joints, full rotors, decoupled or fixed bases, depth profiles, a
+current that changes, the paper's VIV formula) is stepped by ``rk4_n`` one system at a time,
+and so is a chunk in which a lane fails: the lane kernel reports it and the caller repeats
+the chunk with ``rk4_n``, which gives the failing system its status, index and time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from numba import njit
+from numba.core.registry import CPUDispatcher
+import numpy as np
+from uvms_sim_ros.model import forces, rotations, solve8_generated, spatial
+from uvms_sim_ros.model.forces import joint_torque, stribeck_factors
+from uvms_sim_ros.model.jit import (
+    drop_stale_cache,
+    FASTMATH,
+    INDEX,
+    jit,
+    KERNEL_SOURCES,
+    Vec3,
+    Vec6,
+    without_runtime,
+)
+from uvms_sim_ros.model.kernel_layout import (
+    FULL,
+    I_COUPLING,
+    I_DRAG,
+    I_E_IDENTITY,
+    I_FRICTION,
+    I_GEAR_PAPER,
+    I_HYDRO,
+    I_JOINT,
+    I_PROFILE_N,
+    I_ROTOR_FULL,
+    I_VIV_HULL,
+    I_VIV_LINKS,
+    I_VIV_PAPER,
+    IA,
+    IB,
+    N_PF,
+    P_C_ALPHA,
+    P_C_BETA,
+    P_C_D,
+    P_C_D_AXIAL,
+    P_C_L,
+    P_D_LINK,
+    P_D_V,
+    P_HULL_DAMPING,
+    P_J_SPONG,
+    P_L_LINK,
+    P_L_V,
+    P_N,
+    P_RHO,
+    P_ST,
+    RIGID,
+)
+from uvms_sim_ros.model.layout import (
+    IU_CURRENT,
+    IU_FORCE,
+    IU_MOTOR,
+    IU_TORQUE,
+    NU_INPUT,
+    NX,
+    X_ALPHA,
+    X_ALPHA_DOT,
+    X_BETA,
+    X_BETA_DOT,
+    X_NU,
+    X_PHASE,
+    X_POS,
+    X_QUAT,
+    X_ZH,
+)
+
+__all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'lane_params',
+           'lanes_supported', 'rhs_lanes', 'rk4_lanes']
+
+#: systems per lane group: a compile-time constant, so that every address is a constant
+#: offset from one of two arrays and LLVM needs no run-time alias checks to vectorize
+LANES = 16
+L = LANES
+#: hydrostatic point rows of the hull with coupling 'full' (weight and buoyancy)
+HULL_ROWS = 2
+#: the divergence limit and phase wrap of kernels.rk4_n
+STATE_LIMIT = 1.0e8
+PHASE_WRAP = 1.0e4
+
+#: the decorator of the helpers called inside the loops over lanes: inlined by numba, so that
+#: no call is left in a loop body (a call stops LLVM's loop vectorizer)
+inline = njit(cache=True, fastmath=FASTMATH, error_model='numpy', nogil=True, inline='always',
+              **without_runtime())
+#: the shared helpers, compiled again from their one source to be inlined here
+add, sub, xf, cross_force, joint_child = (inline(f.py_func) for f in (
+    spatial.add, spatial.sub, spatial.xf, spatial.cross_force, spatial.joint_child))
+rot3, skew_left, skew_right, rot9 = (inline(f.py_func) for f in (
+    spatial.rot3, spatial.skew_left, spatial.skew_right, rotations.rot9))
+cylinder_law = inline(forces.cylinder_law.py_func)
+solve8_lanes = inline(solve8_generated.solve8_lanes.py_func)
+
+_IA, _IB = INDEX[IA], INDEX[IB]
+_HULL, _LINK1, _LINK2 = INDEX[0], INDEX[1], INDEX[2]
+
+# ---- the parameter array q of a lane group: each kernel array with the lanes last ----------
+#: pf (N_PF), inert (2, 5, 6, 6), jr (5, 3), hs (HULL_ROWS, 4), hsl (4, 4), times LANES
+_Q_IN = N_PF * L
+_Q_JR = _Q_IN + 360 * L
+_Q_HS = _Q_JR + 15 * L
+_Q_HSL = _Q_HS + 4 * HULL_ROWS * L
+N_LANE_PARAMS = _Q_HSL + 16 * L
+
+# ---- the work array w of a lane group (offsets; row r of a region is at offset + r L) --------
+# scratch rows of one right-hand side
+(_C1, _S1, _C2, _S2, _COS0, _COS1, _COS2, _TAU1, _TAU2, _ZD1, _ZD2, _SIG1, _SIG2, _LEV1, _LEV2,
+ _VC, _RATE, _V0, _V1, _V2, _F0, _F1, _F2, _M88, _M99, _ZERO, _PIV) = (
+    N_LANE_PARAMS + r * L for r in (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 18, 21, 27, 33, 39,
+                    45, 51, 57, 58, 59, 60))
+_W_A = N_LANE_PARAMS + 61 * L               # lower triangle of M[:8, :8], row major (8, 8)
+_W_IC = _W_A + 64 * L       # composite inertias (2, 6, 6): [0] the whole arm on the hull
+_W_RR = _W_IC + 72 * L      # right side Q - C, then the solution (10)
+_W_XT = _W_RR + 10 * L      # the stage state (NX)
+_W_XD = _W_XT + NX * L      # its derivative (NX)
+_W_U = _W_XD + NX * L       # the input row (NU_INPUT)
+_W_K = _W_U + NU_INPUT * L  # the four stage derivatives (4, NX)
+_W_X = _W_K + 4 * NX * L    # the state (NX)
+N_LANE_GROUP = _W_X + NX * L
+
+
+def lane_params(kps: list, q: np.ndarray) -> None:
+    """Fill q (N_LANE_PARAMS,) with the kernel arrays of up to LANES systems (``KernelArgs``).
+
+    Lanes past the last system repeat it (their results are discarded).
+    """
+    for l in range(L):
+        kp = kps[min(l, len(kps) - 1)]
+        for start, arr in ((0, kp.pf), (_Q_IN, kp.inert), (_Q_JR, kp.jr), (_Q_HS, kp.hs),
+                           (_Q_HSL, kp.hsl)):
+            flat = np.asarray(arr, dtype=np.float64).ravel()
+            q[start + l:start + flat.size * L:L] = flat
+
+
+
+@jit
+def lanes_supported(iw: np.ndarray) -> bool:
+    """True if switches ``iw`` are a configuration :func:`rk4_lanes` steps (module docstring).
+
+    Coupling 'full' with Spong rotors and flexible joints (the identity reduction, an 8 x 8
+    system), no depth profile and the 'standard' VIV formula.
+    """
+    return (iw[I_COUPLING] == FULL and iw[I_ROTOR_FULL] == 0 and iw[I_E_IDENTITY] == 1
+            and iw[I_JOINT] != RIGID and iw[I_PROFILE_N] == 0 and iw[I_VIV_PAPER] == 0)
+
+
+@inline
+def _inert(which: int, k: int) -> int:
+    """Offset in g of the 6x6 inertia inert[which, k] (element (a, b) at + (6 a + b) L)."""
+    return _Q_IN + (which * 5 + k) * 36 * L
+
+
+@inline
+def _mv(g: np.ndarray, o: int, l: int, m: Vec6) -> Vec6:
+    """``spatial.mv`` of lane l: the 6x6 matrix at offset o of g times m."""
+    m0, m1, m2, m3, m4, m5 = m
+    return (
+        g[o + 0 * L + l] * m0 + g[o + 1 * L + l] * m1 + g[o + 2 * L + l] * m2
+        + g[o + 3 * L + l] * m3 + g[o + 4 * L + l] * m4 + g[o + 5 * L + l] * m5,
+        g[o + 6 * L + l] * m0 + g[o + 7 * L + l] * m1 + g[o + 8 * L + l] * m2
+        + g[o + 9 * L + l] * m3 + g[o + 10 * L + l] * m4 + g[o + 11 * L + l] * m5,
+        g[o + 12 * L + l] * m0 + g[o + 13 * L + l] * m1 + g[o + 14 * L + l] * m2
+        + g[o + 15 * L + l] * m3 + g[o + 16 * L + l] * m4 + g[o + 17 * L + l] * m5,
+        g[o + 18 * L + l] * m0 + g[o + 19 * L + l] * m1 + g[o + 20 * L + l] * m2
+        + g[o + 21 * L + l] * m3 + g[o + 22 * L + l] * m4 + g[o + 23 * L + l] * m5,
+        g[o + 24 * L + l] * m0 + g[o + 25 * L + l] * m1 + g[o + 26 * L + l] * m2
+        + g[o + 27 * L + l] * m3 + g[o + 28 * L + l] * m4 + g[o + 29 * L + l] * m5,
+        g[o + 30 * L + l] * m0 + g[o + 31 * L + l] * m1 + g[o + 32 * L + l] * m2
+        + g[o + 33 * L + l] * m3 + g[o + 34 * L + l] * m4 + g[o + 35 * L + l] * m5)
+
+
+@inline
+def _block3(Y: np.ndarray, o: int, i0: int, j0: int, l: int) -> tuple[float, ...]:
+    """``spatial.block3`` of lane l: Y's 6x6 matrix at offset o, rows i0.., columns j0.."""
+    return (Y[o + (6 * i0 + j0) * L + l], Y[o + (6 * i0 + j0 + 1) * L + l],
+            Y[o + (6 * i0 + j0 + 2) * L + l],
+            Y[o + (6 * i0 + j0 + 6) * L + l], Y[o + (6 * i0 + j0 + 7) * L + l],
+            Y[o + (6 * i0 + j0 + 8) * L + l],
+            Y[o + (6 * i0 + j0 + 12) * L + l], Y[o + (6 * i0 + j0 + 13) * L + l],
+            Y[o + (6 * i0 + j0 + 14) * L + l])
+
+
+@inline
+def _add_child_inertia(c: float, s: float, r: Vec3, Y: np.ndarray, yo: int, base: np.ndarray,
+                       bo: int, out: np.ndarray, oo: int, l: int) -> None:
+    """``spatial.add_child_inertia`` of lane l (the same blocks, sums and order).
+
+    out's 6x6 at offset oo = base's at bo + X^T (Y's at yo) X.
+    """
+    A = rot3(c, s, _block3(Y, yo, 0, 0, l))
+    B = rot3(c, s, _block3(Y, yo, 0, 3, l))
+    C = rot3(c, s, _block3(Y, yo, 3, 3, l))
+    rx, ry, rz = r
+    P = skew_left(rx, ry, rz, C)
+    Q = skew_right(B, rx, ry, rz)
+    PS = skew_right(P, rx, ry, rz)
+    for i in range(3):
+        for j in range(3):
+            out[oo + (6 * i + j) * L + l] = (base[bo + (6 * i + j) * L + l] + A[3 * i + j]
+                                             - Q[3 * i + j] - Q[3 * j + i] - PS[3 * i + j])
+            tr = B[3 * i + j] + P[3 * i + j]
+            out[oo + (6 * i + 3 + j) * L + l] = base[bo + (6 * i + 3 + j) * L + l] + tr
+            out[oo + (6 * (3 + j) + i) * L + l] = base[bo + (6 * (3 + j) + i) * L + l] + tr
+            out[oo + (6 * (3 + i) + 3 + j) * L + l] = (base[bo + (6 * (3 + i) + 3 + j) * L + l]
+                                                       + C[3 * i + j])
+
+
+@inline
+def _hydrostatic(g: np.ndarray, o: int, k0: int, k1: int, ux: float, uy: float, uz: float,
+                 l: int) -> Vec6:
+    """``forces.hydrostatic`` of lane l: rows (x, y, z, F_up) at offset o of g."""
+    n0 = n1 = n2 = f0 = f1 = f2 = 0.0
+    for k in range(k0, k1):
+        r = o + 4 * k * L + l
+        px, py, pz, fu = g[r], g[r + L], g[r + 2 * L], g[r + 3 * L]
+        fx, fy, fz = fu * ux, fu * uy, fu * uz
+        n0 += py * fz - pz * fy
+        n1 += pz * fx - px * fz
+        n2 += px * fy - py * fx
+        f0 += fx
+        f1 += fy
+        f2 += fz
+    return (n0, n1, n2, f0, f1, f2)
+
+
+@inline
+def _get6(g: np.ndarray, o: int, l: int) -> Vec6:
+    return (g[o + l], g[o + L + l], g[o + 2 * L + l], g[o + 3 * L + l], g[o + 4 * L + l],
+            g[o + 5 * L + l])
+
+
+@inline
+def _put6(g: np.ndarray, o: int, l: int, v: Vec6) -> None:
+    for k in range(6):
+        g[o + k * L + l] = v[k]
+
+
+@inline
+def _r(g: np.ndarray, body: int, l: int) -> Vec3:
+    """jr[body] of lane l: the joint's origin in its parent."""
+    o = _Q_JR + 3 * body * L + l
+    return (g[o], g[o + L], g[o + 2 * L])
+
+
+@jit
+def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
+    """The libm calls of one right-hand side, per lane (this loop does not vectorize).
+
+    cos/sin of the link angles; cos of the VIV phases; the Stribeck factors and the joint
+    torque and Bouc-Wen rate of both joints (``forces.stribeck_factors``, ``joint_torque``).
+    """
+    hydro = iw[I_HYDRO] == 1
+    viv_hull = hydro and iw[I_VIV_HULL] == 1
+    viv_links = hydro and iw[I_VIV_LINKS] == 1
+    friction = iw[I_FRICTION] == 1
+    x = _W_XT
+    for l in range(L):
+        g[_C1 + l], g[_S1 + l] = (math.cos(g[x + X_ALPHA * L + l]),
+                                  math.sin(g[x + X_ALPHA * L + l]))
+        g[_C2 + l], g[_S2 + l] = (math.cos(g[x + (X_ALPHA + 1) * L + l]),
+                                  math.sin(g[x + (X_ALPHA + 1) * L + l]))
+        g[_COS0 + l] = math.cos(g[x + X_PHASE * L + l]) if viv_hull else 0.0
+        g[_COS1 + l] = math.cos(g[x + (X_PHASE + 1) * L + l]) if viv_links else 0.0
+        g[_COS2 + l] = math.cos(g[x + (X_PHASE + 2) * L + l]) if viv_links else 0.0
+        pf = g[l:N_PF * L:L]
+        N = pf[P_N]
+        for n in range(2):
+            ad = g[x + (X_ALPHA_DOT + n) * L + l]
+            bd = g[x + (X_BETA_DOT + n) * L + l]
+            sig = level = 0.0
+            if friction:
+                sig, level = stribeck_factors(pf, bd)
+            g[_SIG1 + n * L + l] = sig
+            g[_LEV1 + n * L + l] = level
+            tau, zd = joint_torque(pf, iw, g[x + (X_BETA + n) * L + l] / N
+                                   - g[x + (X_ALPHA + n) * L + l], bd / N - ad,
+                                   g[x + (X_ZH + n) * L + l])
+            g[_TAU1 + n * L + l] = tau
+            g[_ZD1 + n * L + l] = zd
+
+
+@jit
+def _forward(g: np.ndarray) -> None:
+    """Attitude, current, twists, inertial biases, thrust and hydrostatics (rhs_into's start)."""
+    zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    x, u = _W_XT, _W_U
+    for l in range(L):
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(
+            g[x + X_QUAT * L + l], g[x + (X_QUAT + 1) * L + l], g[x + (X_QUAT + 2) * L + l],
+            g[x + (X_QUAT + 3) * L + l])
+        cx = g[u + IU_CURRENT * L + l]
+        cy = g[u + (IU_CURRENT + 1) * L + l]
+        cz = g[u + (IU_CURRENT + 2) * L + l]
+        vcx = R00 * cx + R10 * cy + R20 * cz
+        vcy = R01 * cx + R11 * cy + R21 * cz
+        vcz = R02 * cx + R12 * cy + R22 * cz
+        ux0, uy0, uz0 = R20, R21, R22
+        nu = _get6(g, x + X_NU * L, l)
+        V0 = (nu[3], nu[4], nu[5], nu[0] - vcx, nu[1] - vcy, nu[2] - vcz)
+        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
+        r1 = _r(g, 1, l)
+        r2 = _r(g, 2, l)
+        V1, A1 = joint_child(c1, s1, r1, V0, zero, g[x + X_ALPHA_DOT * L + l])
+        V2, A2 = joint_child(c2, s2, r2, V1, A1, g[x + (X_ALPHA_DOT + 1) * L + l])
+        ux1, uy1, uz1 = c1 * ux0 - s1 * uz0, uy0, s1 * ux0 + c1 * uz0
+        ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
+        F0 = cross_force(V0, _mv(g, _inert(_IB, _HULL), l, V0))
+        F1 = add(_mv(g, _inert(_IA, _LINK1), l, A1),
+                 cross_force(V1, _mv(g, _inert(_IB, _LINK1), l, V1)))
+        F2 = add(_mv(g, _inert(_IA, _LINK2), l, A2),
+                 cross_force(V2, _mv(g, _inert(_IB, _LINK2), l, V2)))
+        F0 = sub(F0, (g[u + IU_TORQUE * L + l], g[u + (IU_TORQUE + 1) * L + l],
+                      g[u + (IU_TORQUE + 2) * L + l], g[u + IU_FORCE * L + l],
+                      g[u + (IU_FORCE + 1) * L + l], g[u + (IU_FORCE + 2) * L + l]))
+        F0 = sub(F0, _hydrostatic(g, _Q_HS, 0, HULL_ROWS, ux0, uy0, uz0, l))
+        F1 = sub(F1, _hydrostatic(g, _Q_HSL, 0, 2, ux1, uy1, uz1, l))
+        F2 = sub(F2, _hydrostatic(g, _Q_HSL, 2, 4, ux2, uy2, uz2, l))
+        g[_VC + l], g[_VC + L + l], g[_VC + 2 * L + l] = vcx, vcy, vcz
+        _put6(g, _V0, l, V0)
+        _put6(g, _V1, l, V1)
+        _put6(g, _V2, l, V2)
+        _put6(g, _F0, l, F0)
+        _put6(g, _F1, l, F1)
+        _put6(g, _F2, l, F2)
+
+
+@jit
+def _hydrodynamics(g: np.ndarray, iw: np.ndarray) -> None:
+    """Hull damping and axial drag, strip drag and VIV of hull and links (rhs_into's hydro)."""
+    drag = iw[I_DRAG]
+    viv_hull = iw[I_VIV_HULL]
+    viv_links = iw[I_VIV_LINKS]
+    for l in range(L):
+        V0 = _get6(g, _V0, l)
+        o, a, b = V0[0], V0[1], V0[2]
+        vu, vv, vw = V0[3], V0[4], V0[5]
+        d = P_HULL_DAMPING * L + l
+        dmp = (g[d + 3 * L] * o, g[d + 4 * L] * a, g[d + 5 * L] * b, g[d] * vu,
+               g[d + L] * vv, g[d + 2 * L] * vw)
+        F0 = add(_get6(g, _F0, l), dmp)
+        rho, d_v, l_v = g[P_RHO * L + l], g[P_D_V * L + l], g[P_L_V * L + l]
+        if drag == 1:
+            area = 0.25 * math.pi * d_v * d_v
+            ax = 0.5 * rho * g[P_C_D_AXIAL * L + l] * area * abs(vu) * vu
+            F0 = (F0[0], F0[1], F0[2], F0[3] + ax, F0[4], F0[5])
+        c_d, c_l, st = g[P_C_D * L + l], g[P_C_L * L + l], g[P_ST * L + l]
+        w0, rate0 = cylinder_law(rho, c_d, c_l, st, drag, 0, V0, -0.5 * l_v, l_v, d_v,
+                                 viv_hull, g[_COS0 + l])
+        w1, rate1 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V1, l), 0.0,
+                                 g[P_L_LINK * L + l], g[P_D_LINK * L + l], viv_links,
+                                 g[_COS1 + l])
+        w2, rate2 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V2, l), 0.0,
+                                 g[(P_L_LINK + 1) * L + l], g[(P_D_LINK + 1) * L + l],
+                                 viv_links, g[_COS2 + l])
+        _put6(g, _F0, l, sub(F0, w0))
+        _put6(g, _F1, l, sub(_get6(g, _F1, l), w1))
+        _put6(g, _F2, l, sub(_get6(g, _F2, l), w2))
+        g[_RATE + l], g[_RATE + L + l], g[_RATE + 2 * L + l] = rate0, rate1, rate2
+
+
+@jit
+def _backward(g: np.ndarray, iw: np.ndarray) -> None:
+    """Backward pass and the joint, motor and friction forces: the right side Q - C."""
+    friction = iw[I_FRICTION] == 1
+    gear_paper = iw[I_GEAR_PAPER] == 1
+    x, u, rr = _W_XT, _W_U, _W_RR
+    for l in range(L):
+        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
+        r1 = _r(g, 1, l)
+        r2 = _r(g, 2, l)
+        F2 = _get6(g, _F2, l)
+        C7 = F2[1]
+        F1 = add(_get6(g, _F1, l), xf(c2, s2, r2, F2))
+        C6 = F1[1]
+        F0 = add(_get6(g, _F0, l), xf(c1, s1, r1, F1))
+        N = g[P_N * L + l]
+        Q6 = Q7 = Q8 = Q9 = 0.0
+        for n in range(2):
+            ad = g[x + (X_ALPHA_DOT + n) * L + l]
+            bd = g[x + (X_BETA_DOT + n) * L + l]
+            qa = -g[(P_C_ALPHA + n) * L + l] * ad
+            qb = g[u + (IU_MOTOR + n) * L + l] - g[(P_C_BETA + n) * L + l] * bd
+            if friction:
+                qb -= g[_SIG1 + n * L + l] * g[_LEV1 + n * L + l]
+            tau = g[_TAU1 + n * L + l]
+            qa += tau
+            qb -= tau if gear_paper else tau / N
+            if n == 0:
+                Q6, Q8 = qa, qb
+            else:
+                Q7, Q9 = qa, qb
+        zero = g[_ZERO + l]  # rhs_into's Qq = Qr = C8 = C9 = 0.0, as values (not folded)
+        g[rr + l] = -F0[3]
+        g[rr + L + l] = -F0[4]
+        g[rr + 2 * L + l] = -F0[5]
+        g[rr + 3 * L + l] = -F0[0]
+        g[rr + 4 * L + l] = zero - F0[1]
+        g[rr + 5 * L + l] = zero - F0[2]
+        g[rr + 6 * L + l] = Q6 - C6
+        g[rr + 7 * L + l] = Q7 - C7
+        g[rr + 8 * L + l] = Q8 - zero
+        g[rr + 9 * L + l] = Q9 - zero
+
+
+@jit
+def _mass_matrix(g: np.ndarray) -> None:
+    """Lower triangle of M[:8, :8] into the A region, M[8, 8] and M[9, 9] into scratch."""
+    ic0, ic1 = _W_IC, _W_IC + 36 * L
+    for l in range(L):
+        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
+        r1 = _r(g, 1, l)
+        r2 = _r(g, 2, l)
+        _add_child_inertia(c2, s2, r2, g, _inert(_IA, _LINK2), g, _inert(_IA, _LINK1), g, ic1,
+                           l)
+        _add_child_inertia(c1, s1, r1, g, ic1, g, _inert(_IA, _HULL), g, ic0, l)
+        o = _inert(_IA, _LINK2) + l
+        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
+             g[o + 31 * L])
+        a = _W_A + l
+        g[a + 63 * L] = f[1]
+        col = xf(c2, s2, r2, f)
+        g[a + 62 * L] = col[1]
+        h = xf(c1, s1, r1, col)
+        g[a + 56 * L], g[a + 57 * L], g[a + 58 * L] = h[3], h[4], h[5]
+        g[a + 59 * L], g[a + 60 * L], g[a + 61 * L] = h[0], h[1], h[2]
+        o = ic1 + l
+        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
+             g[o + 31 * L])
+        m66 = f[1]
+        h = xf(c1, s1, r1, f)
+        g[a + 48 * L], g[a + 49 * L], g[a + 50 * L] = h[3], h[4], h[5]
+        g[a + 51 * L], g[a + 52 * L], g[a + 53 * L] = h[0], h[1], h[2]
+        for i in range(3):
+            for j in range(3):
+                g[a + (8 * i + j) * L] = g[ic0 + (6 * (3 + i) + 3 + j) * L + l]
+                g[a + (8 * (3 + i) + j) * L] = g[ic0 + (6 * i + 3 + j) * L + l]
+                g[a + (8 * (3 + i) + 3 + j) * L] = g[ic0 + (6 * i + j) * L + l]
+        zero = g[_ZERO + l]
+        g[_M88 + l] = zero + g[P_J_SPONG * L + l]
+        g[_M99 + l] = zero + g[(P_J_SPONG + 1) * L + l]
+        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + l]
+
+
+@jit
+def _derivative(g: np.ndarray) -> None:
+    """zeta_dot from the solve, the kinematics and the hysteresis and VIV rates into XD."""
+    x, xd, rr = _W_XT, _W_XD, _W_RR
+    for l in range(L):
+        g[rr + 8 * L + l] = g[rr + 8 * L + l] / g[_M88 + l]
+        g[rr + 9 * L + l] = g[rr + 9 * L + l] / g[_M99 + l]
+        for a in range(10):
+            g[xd + (X_NU + a) * L + l] = g[rr + a * L + l]
+        qw, qx, qy, qz = (g[x + X_QUAT * L + l], g[x + (X_QUAT + 1) * L + l],
+                          g[x + (X_QUAT + 2) * L + l], g[x + (X_QUAT + 3) * L + l])
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(qw, qx, qy, qz)
+        vx, vy, vz, wx, wy, wz = _get6(g, x + X_NU * L, l)
+        g[xd + X_POS * L + l] = R00 * vx + R01 * vy + R02 * vz
+        g[xd + (X_POS + 1) * L + l] = R10 * vx + R11 * vy + R12 * vz
+        g[xd + (X_POS + 2) * L + l] = R20 * vx + R21 * vy + R22 * vz
+        g[xd + X_QUAT * L + l] = 0.5 * (-qx * wx - qy * wy - qz * wz)
+        g[xd + (X_QUAT + 1) * L + l] = 0.5 * (qw * wx + qy * wz - qz * wy)
+        g[xd + (X_QUAT + 2) * L + l] = 0.5 * (qw * wy + qz * wx - qx * wz)
+        g[xd + (X_QUAT + 3) * L + l] = 0.5 * (qw * wz + qx * wy - qy * wx)
+        for k in range(2):
+            g[xd + (X_ALPHA + k) * L + l] = g[x + (X_ALPHA_DOT + k) * L + l]
+            g[xd + (X_BETA + k) * L + l] = g[x + (X_BETA_DOT + k) * L + l]
+            g[xd + (X_ZH + k) * L + l] = g[_ZD1 + k * L + l]
+        vcx, vcy, vcz = g[_VC + l], g[_VC + L + l], g[_VC + 2 * L + l]
+        g[xd + X_NU * L + l] -= wy * vcz - wz * vcy
+        g[xd + (X_NU + 1) * L + l] -= wz * vcx - wx * vcz
+        g[xd + (X_NU + 2) * L + l] -= wx * vcy - wy * vcx
+        for k in range(3):
+            g[xd + (X_PHASE + k) * L + l] = g[_RATE + k * L + l]
+
+
+@jit
+def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
+    """``kernels.rhs_into`` of every lane, from the stage state and input row in g to XD.
+
+    g: the lane group's parameters (:func:`lane_params`); g: its work array (N_LANE_WORK).
+    A constant current (the input row's rates are zero) and the 'standard' VIV formula, so
+    time does not enter. False if the mass matrix of a lane is not positive definite.
+    """
+    for l in range(L):
+        g[_ZERO + l] = 0.0
+    _transcendentals(g, iw)
+    _forward(g)
+    if iw[I_HYDRO] == 1:
+        _hydrodynamics(g, iw)
+    else:
+        for l in range(L):
+            g[_RATE + l] = g[_RATE + L + l] = g[_RATE + 2 * L + l] = 0.0
+    _backward(g, iw)
+    _mass_matrix(g)
+    solve8_lanes(g, _W_A, _W_RR, _PIV, L)
+    ok = True
+    for l in range(L):
+        ok = ok and g[_PIV + l] > 0.0
+    if not ok:
+        return False
+    _derivative(g)
+    return True
+
+
+@jit
+def _stage_state(g: np.ndarray, h: float, k: int) -> None:
+    """XT = X + h K_k (k >= 0), or XT = X (k < 0)."""
+    if k < 0:
+        for i in range(NX * L):
+            g[_W_XT + i] = g[_W_X + i]
+    else:
+        o = _W_K + k * NX * L
+        for i in range(NX * L):
+            g[_W_XT + i] = g[_W_X + i] + h * g[o + i]
+
+
+@jit
+def rk4_lanes(g: np.ndarray, iw: np.ndarray, x0: np.ndarray, us: np.ndarray,
+              members: np.ndarray, nreal: int, dt: float, n: int, out: np.ndarray) -> bool:
+    """``kernels.rk4_n`` for a lane group: n RK4 steps of the systems ``members``.
+
+    g: (N_LANE_GROUP,) the group's array (its parameters from :func:`lane_params`, then its
+    work); iw: the members' common switches. x0, out: (B, NX) the batch's states before and
+    after; us: (B, m, NU_INPUT) its input rows, step k row min(k, m - 1), whose current rates
+    must be zero. Lane l steps system members[l]; the first ``nreal`` lanes are written to
+    ``out``, the others repeat a member and are discarded. Returns False, with ``out`` not
+    written, if a lane's state left the finite range or its mass matrix was not positive
+    definite (the caller steps the members with rk4_n, which gives their status, index and
+    time).
+    """
+    for l in range(L):
+        b = members[l]
+        for k in range(NX):
+            g[_W_X + k * L + l] = x0[b, k]
+    last = us.shape[1] - 1
+    two_pi = 2.0 * math.pi
+    for step in range(n):
+        iu = min(step, last)
+        for l in range(L):
+            b = members[l]
+            for k in range(NU_INPUT):
+                g[_W_U + k * L + l] = us[b, iu, k]
+        for stage in range(4):
+            _stage_state(g, dt if stage == 3 else 0.5 * dt, stage - 1)
+            if not rhs_lanes(g, iw):
+                return False
+            o = _W_K + stage * NX * L
+            for i in range(NX * L):
+                g[o + i] = g[_W_XD + i]
+        k0, k1, k2, k3 = _W_K, _W_K + NX * L, _W_K + 2 * NX * L, _W_K + 3 * NX * L
+        for i in range(NX * L):
+            g[_W_X + i] += dt / 6.0 * (g[k0 + i] + 2.0 * g[k1 + i] + 2.0 * g[k2 + i]
+                                       + g[k3 + i])
+        bad = False
+        for l in range(L):
+            qo = _W_X + X_QUAT * L + l
+            qn = math.sqrt(g[qo] ** 2 + g[qo + L] ** 2 + g[qo + 2 * L] ** 2
+                           + g[qo + 3 * L] ** 2)
+            for k in range(4):
+                g[qo + k * L] = g[qo + k * L] / qn if qn > 0.0 else g[qo + k * L]
+            for k in range(3):
+                v = g[_W_X + (X_PHASE + k) * L + l]
+                g[_W_X + (X_PHASE + k) * L + l] = (v - two_pi * math.floor(v / two_pi)
+                                                   if abs(v) > PHASE_WRAP else v)
+            for k in range(NX):
+                bad = bad or not abs(g[_W_X + k * L + l]) < STATE_LIMIT
+        if bad:
+            return False
+    for l in range(nreal):
+        b = members[l]
+        for k in range(NX):
+            out[b, k] = g[_W_X + k * L + l]
+    return True
+
+
+def _dispatchers() -> list[Any]:
+    """Return the compiled functions of this module (for :func:`drop_stale_cache`)."""
+    return [obj for obj in globals().values() if isinstance(obj, CPUDispatcher)]
+
+
+#: the files whose compiled code ends up in the lane kernel: the model kernels and this one
+LANE_SOURCES = KERNEL_SOURCES + ('lanes.py',)
+drop_stale_cache(_dispatchers(), 'uvms_sim_ros.lanes_sources.sha256', LANE_SOURCES)
