@@ -100,7 +100,7 @@ __all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'lane_params',
 
 #: systems per lane group: a compile-time constant, so that every address is a constant
 #: offset from one of two arrays and LLVM needs no run-time alias checks to vectorize
-LANES = 16
+LANES = 8
 L = LANES
 #: hydrostatic point rows of the hull with coupling 'full' (weight and buoyancy)
 HULL_ROWS = 2
