@@ -1,6 +1,10 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The batch kernel: B systems in one call give bit for bit what B separate models give."""
+"""The batch kernel: B systems in one call give what B separate models give.
+
+Bit for bit where the batch steps a system with rk4_n; to rounding (and bit for bit the
+same whatever the other systems and threads) where its lane kernel steps it.
+"""
 
 import numpy as np
 import pytest
@@ -23,8 +27,23 @@ MIXED = (
 )
 
 
+#: which of MIXED the lane kernel steps (flexible joints, coupling full, Spong rotors)
+MIXED_IN_LANES = [True, False, True, False, False, False, False, False]
+#: the lane kernel against rk4_n: equal to rounding, relative to the state's size
+LANE_TOL = 1e-11
+
+
 def _params():
     return [load_params(preset=preset, overrides=over) for preset, over in MIXED]
+
+
+def assert_same_states(got, want, lane, what):
+    """Bit for bit (rk4_n), or within LANE_TOL of the state's size (the lane kernel)."""
+    if not lane:
+        assert np.array_equal(got, want), what
+        return
+    err = float(np.max(np.abs(got - want)))
+    assert err <= LANE_TOL * max(1.0, float(np.max(np.abs(want)))), f'{what}: {err:.3g}'
 
 
 def _inputs(b):
@@ -57,13 +76,14 @@ def test_mixed_batch_is_bit_for_bit_the_separate_models(threads):
             x, status = batch.step_n(x, u, t, n=40)
             t += 40 * batch.dt_default
         assert status.ok().all()
+        assert batch.in_lanes.tolist() == MIXED_IN_LANES
     for k, p in enumerate(params):
         model = UVMSModel(p)
         xs, t = model.initial_state(), 0.0
         for _ in range(3):
             xs = model.step_n(xs, u[k], t, n=40)
             t += 40 * model.dt_default
-        assert np.array_equal(xs, x[k]), f'system {k} {MIXED[k]}'
+        assert_same_states(x[k], xs, MIXED_IN_LANES[k], f'system {k} {MIXED[k]}')
 
 
 def test_input_rows_per_step_match_step_seq():
@@ -73,8 +93,10 @@ def test_input_rows_per_step_match_step_seq():
     with BatchModel(params, threads=2) as batch:
         x, status = batch.step_n(batch.initial_states(), us, 0.25, n=30)
     assert status.ok().all()
+    assert batch.in_lanes[0], 'the default preset is in a lane group'
     for k, p in enumerate(params):
         model = UVMSModel(p)
+        # every row has current rates: a lane group hands such a call to rk4_n, bit for bit
         assert np.array_equal(model.step_seq(model.initial_state(), us[k], 0.25), x[k])
 
 
@@ -100,7 +122,7 @@ def test_a_diverging_system_is_reported_and_the_others_go_on():
     for k in (0, 2, 4):
         model = UVMSModel(params[k])
         xs = model.step_n(model.step_n(x0[k], u[k], 0.0, n=2000), u[k], 1.0, n=10)
-        assert np.array_equal(xs, x2[k]), k
+        assert_same_states(x2[k], xs, MIXED_IN_LANES[k], f'system {k}')
         assert status.describe(k) == ''
 
 
@@ -113,10 +135,12 @@ def test_reset_status_lets_a_failed_system_step_again():
         bad[0, 6] = 1e12
         batch.step_n(x0, bad, 0.0, n=2000)
         assert batch.status.ok().tolist() == [False, True]
+        assert batch.in_lanes.tolist() == [False, True], 'the failed system left its group'
         batch.reset_status()
+        assert batch.in_lanes.tolist() == [True, True]
         x, status = batch.step_n(x0, u, 0.0, n=5)
         assert status.ok().all()
-        assert np.array_equal(x[0], UVMSModel(p).step_n(x0[0], u, 0.0, n=5))
+        assert_same_states(x[0], UVMSModel(p).step_n(x0[0], u, 0.0, n=5), True, 'system 0')
 
 
 def test_actuator_only_inputs_take_each_systems_own_current_as_step_n_does():
@@ -130,20 +154,22 @@ def test_actuator_only_inputs_take_each_systems_own_current_as_step_n_does():
     models = [UVMSModel(p) for p in params]
     act = _inputs(3)[:, :L.NU_ACTUATOR]
     with BatchModel(params, threads=2) as batch:
+        lane = batch.in_lanes.tolist()
+        assert lane == [True, False, True], 'a current that changes: rk4_n'
         x0 = batch.initial_states()
         got, status = batch.step_n(x0, act, 0.1, None, 20)
         assert status.ok().all()
         for b, model in enumerate(models):
-            np.testing.assert_array_equal(got[b], model.step_n(x0[b], act[b], 0.1, None, 20))
+            assert_same_states(got[b], model.step_n(x0[b], act[b], 0.1, None, 20), lane[b], b)
         assert not np.array_equal(got[0], got[2]), 'each system ran in its own current'
         got, _ = batch.step_n(x0, act[0], 0.0, None, 7)   # one row for all
         for b, model in enumerate(models):
-            np.testing.assert_array_equal(got[b], model.step_n(x0[b], act[0], 0.0, None, 7))
+            assert_same_states(got[b], model.step_n(x0[b], act[0], 0.0, None, 7), lane[b], b)
         seq = np.repeat(act[:, None, :], 12, axis=1)
         seq[:, :, 7] = np.sin(np.arange(12) * 0.3) * 0.02          # one row per step
         got, _ = batch.step_n(x0, seq, 0.2, None, 12)
         for b, model in enumerate(models):
-            np.testing.assert_array_equal(got[b], model.step_seq(x0[b], seq[b], 0.2))
+            assert_same_states(got[b], model.step_seq(x0[b], seq[b], 0.2), lane[b], b)
         bad = act.copy()
         bad[2, 3] = np.inf
         with pytest.raises(ValueError, match=f'input {L.INPUT_NAMES[3]} of system 2'):

@@ -40,6 +40,7 @@ import os
 from typing import Any, NamedTuple
 import weakref
 
+from numba.core.registry import CPUDispatcher
 import numpy as np
 from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import kernels as K
@@ -125,12 +126,12 @@ def _rk4_system(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarra
 
 
 @jit
-def _lanes_apply(members: np.ndarray, nreal: int, us: np.ndarray, status: np.ndarray) -> bool:
-    """True if a lane group can take this call: no member failed, no current rate in us."""
-    for l in range(nreal):
+def _lanes_apply(members: np.ndarray, active: np.ndarray, us: np.ndarray) -> bool:
+    """True if a lane group can take this call: no current rate in its members' rows."""
+    for l in range(members.shape[0]):
+        if active[l] == 0:
+            continue
         b = members[l]
-        if status[b] != OK:
-            return False
         for j in range(us.shape[1]):
             for k in range(L.IU_CURRENT_RATE, L.IU_CURRENT_RATE + 3):
                 if us[b, j, k] != 0.0:
@@ -139,11 +140,60 @@ def _lanes_apply(members: np.ndarray, nreal: int, us: np.ndarray, status: np.nda
 
 
 @jit
+def _step_group(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
+                hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray,
+                us: np.ndarray, t0: float, dt: float, n: int, out: np.ndarray,
+                status: np.ndarray, index: np.ndarray, times: np.ndarray, work: np.ndarray,
+                members: np.ndarray, active: np.ndarray, g: np.ndarray) -> int:
+    """Step one lane group; return the number of its active members.
+
+    With the lane kernel when it can take the call. When a lane fails, every active member
+    is stepped by rk4_n, which gives a failing one its status; a member that failed leaves
+    the group for good (its lane takes another member's data, inactive), and the lane
+    kernel steps the others again: a member's states never depend on the others'.
+    """
+    count = 0
+    for l in range(members.shape[0]):
+        count += active[l]
+    if count == 0:
+        return 0
+    if not _lanes_apply(members, active, us):
+        for l in range(members.shape[0]):
+            if active[l] != 0:
+                _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status,
+                            index, times, work, members[l])
+        return count
+    t_end = t0 + n * dt if n > 0 else t0
+    b_iw = iw[members[0]]
+    if not lanes.rk4_lanes(g, b_iw, x, us, members, active, dt, n, out):
+        keep = -1
+        for l in range(members.shape[0]):
+            if active[l] != 0:
+                _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status,
+                            index, times, work, members[l])
+                if status[members[l]] == OK and keep < 0:
+                    keep = l
+        for l in range(members.shape[0]):
+            if active[l] != 0 and status[members[l]] != OK:
+                active[l] = 0
+                if keep >= 0:
+                    members[l] = members[keep]
+                    lanes.copy_lane(g, keep, l)
+        if keep < 0 or not lanes.rk4_lanes(g, b_iw, x, us, members, active, dt, n, out):
+            return count  # the healthy members keep rk4_n's states for this call
+    for l in range(members.shape[0]):
+        if active[l] != 0:
+            index[members[l]] = -1
+            times[members[l]] = t_end
+    return count
+
+
+@jit
 def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
               hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
               t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
               index: np.ndarray, times: np.ndarray, work: np.ndarray, ctl: np.ndarray,
-              announce: int, groups: np.ndarray, gsize: np.ndarray, garr: np.ndarray,
+              announce: int, groups: np.ndarray, active: np.ndarray, garr: np.ndarray,
               singles: np.ndarray) -> int:
     """Advance the systems of the work items this caller claims by n RK4 steps.
 
@@ -151,10 +201,9 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
     k holds row min(k, m - 1), as rk4_n); status, index, times: (B,) per system, in and out:
     a system whose status is not 0 is skipped (its ``out`` row is its ``x`` row), one that
     fails now gets rk4_n's (status, index, time). work: (N_WORK,) scratch of this caller.
-    The items: the G lane groups ``groups`` (G, LANES) system indices (a group's first
-    ``gsize`` are its members, the rest repeat one), each with its array ``garr[g]``
-    (:mod:`~uvms_sim_ros.model.lanes`), stepped by ``lanes.rk4_lanes`` or, if that cannot
-    take the call or a lane fails, member by member by ``rk4_n``; then ``singles``, the other
+    The items: the G lane groups ``groups`` (G, LANES) system indices, each lane active
+    (``active``, 1) or repeating a member (0), each group with its array ``garr[g]``
+    (:mod:`~uvms_sim_ros.model.lanes`; :func:`_step_group`); then ``singles``, the other
     systems, in chunks of CHUNK stepped by ``rk4_n``. ctl: the int64 control array of a
     :class:`~uvms_sim_ros.model.crew.Crew` (or any with ctl[C_NEXT] = 0 for a caller alone):
     items are claimed from its counter until none is left, by every thread of the call;
@@ -173,24 +222,13 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
     stepped = 0
     ngroups = groups.shape[0]
     items = ngroups + (singles.shape[0] + CHUNK - 1) // CHUNK
-    t_end = t0 + n * dt if n > 0 else t0
     while True:
         c = atomic_add(ctl, C_NEXT, 1)
         if c >= items:
             break
         if c < ngroups:
-            members = groups[c]
-            nreal = gsize[c]
-            if _lanes_apply(members, nreal, us, status) and lanes.rk4_lanes(
-                    garr[c], iw[members[0]], x, us, members, nreal, dt, n, out):
-                for k in range(nreal):
-                    index[members[k]] = -1
-                    times[members[k]] = t_end
-            else:
-                for k in range(nreal):
-                    _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out,
-                                status, index, times, work, members[k])
-            stepped += nreal
+            stepped += _step_group(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out,
+                                   status, index, times, work, groups[c], active[c], garr[c])
             continue
         s0 = (c - ngroups) * CHUNK
         for k in range(s0, min(s0 + CHUNK, singles.shape[0])):
@@ -202,11 +240,12 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
 
 def lane_groups(models: Sequence[UVMSModel]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                       np.ndarray]:
-    """Split B systems into lane groups and singles: (groups, gsize, garr, singles).
+    """Split B systems into lane groups and singles: (groups, active, garr, singles).
 
     A system joins a lane group when its configuration is one the lane kernel steps
     (``lanes.lanes_supported``) in a constant current; groups hold up to LANES systems with
-    the same switches ``iw``, in index order. The others are singles, stepped by rk4_n.
+    the same switches ``iw``, in index order (the last lanes of a group that is not full
+    repeat its last member, inactive). The others are singles, stepped by rk4_n.
     """
     classes: dict[tuple[int, ...], list[int]] = {}
     singles: list[int] = []
@@ -220,13 +259,13 @@ def lane_groups(models: Sequence[UVMSModel]) -> tuple[np.ndarray, np.ndarray, np
     chunks = [ids[k:k + lanes.LANES] for ids in classes.values()
               for k in range(0, len(ids), lanes.LANES)]
     groups = np.zeros((len(chunks), lanes.LANES), dtype=np.intp)
-    gsize = np.zeros(len(chunks), dtype=np.intp)
+    active = np.zeros((len(chunks), lanes.LANES), dtype=np.int64)
     garr = np.zeros((len(chunks), lanes.N_LANE_GROUP))
     for g, ids in enumerate(chunks):
         groups[g] = ids + [ids[-1]] * (lanes.LANES - len(ids))
-        gsize[g] = len(ids)
+        active[g, :len(ids)] = 1
         lanes.lane_params([models[b].kp for b in ids], garr[g])
-    return groups, gsize, garr, np.array(singles, dtype=np.intp)
+    return groups, active, garr, np.array(singles, dtype=np.intp)
 
 
 class _Job(NamedTuple):
@@ -312,7 +351,7 @@ class BatchModel:
         self._constant_currents = all(m.current.constant for m in self.models)
         self._work = np.empty((self.threads, K.N_WORK))
         #: the lane groups (lanes.rk4_lanes) and the systems stepped alone (rk4_n)
-        self._groups, self._gsize, self._garr, self._singles = lane_groups(self.models)
+        self._groups, self._active, self._garr, self._singles = lane_groups(self.models)
         #: the control array of a call on the calling thread alone
         self._solo = np.zeros(C_ACK, dtype=np.int64)
         self._crew = Crew(self.threads - 1, _share(self)) if self.threads > 1 else None
@@ -320,6 +359,13 @@ class BatchModel:
             weakref.finalize(self, self._crew.close)
         self.status = BatchStatus(np.zeros(self.size, dtype=np.int64),
                                   np.full(self.size, -1, dtype=np.int64), np.zeros(self.size))
+
+    @property
+    def in_lanes(self) -> np.ndarray:
+        """(B,) bool: the systems the lane kernel steps (the others: rk4_n, one at a time)."""
+        mask = np.zeros(self.size, dtype=bool)
+        mask[self._groups[self._active != 0]] = True
+        return mask
 
     def close(self) -> None:
         """Stop the worker threads (also done when the model is garbage collected)."""
@@ -340,7 +386,8 @@ class BatchModel:
         return np.stack([m.initial_state() for m in self.models])
 
     def reset_status(self) -> None:
-        """Mark every system as not failed."""
+        """Mark every system as not failed (and back in its lane group)."""
+        self._groups, self._active, self._garr, self._singles = lane_groups(self.models)
         self.status.status[:] = OK
         self.status.state_index[:] = -1
         self.status.time[:] = 0.0
@@ -414,6 +461,7 @@ class BatchModel:
             raise ValueError(f'number of steps n = {n} must be >= 0')
         us = self._inputs(u, float(t), h, int(n))
         out = np.empty_like(x)
+        failed = self.status.status != OK  # their rows pass through (a lane group skips them)
         crew = self._crew
         if crew is None or self.size * n < MIN_THREADED_STEPS:
             job = _Job(x, us, float(t), h, int(n), out, [0], self._solo)
@@ -424,6 +472,7 @@ class BatchModel:
             crew.run(job, lambda number: self._step(0, job, number))
         if min(job.counts) < 0:
             raise RuntimeError('rk4_batch refused its arrays (first axis not B): a bug')
+        out[failed] = x[failed]
         return out, self.status
 
     def _step(self, thread: int, job: _Job, announce: int = 0) -> None:
@@ -432,7 +481,7 @@ class BatchModel:
         job.counts[thread] = rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, job.x,
                                        job.us, job.t, job.dt, job.n, job.out, s.status,
                                        s.state_index, s.time, self._work[thread], job.ctl,
-                                       announce, self._groups, self._gsize, self._garr,
+                                       announce, self._groups, self._active, self._garr,
                                        self._singles)
 
 
@@ -451,6 +500,9 @@ def _share(batch: BatchModel) -> Any:
     return share
 
 
-#: the files whose compiled code ends up in :func:`rk4_batch`: the model kernels and this one
+#: the files whose compiled code ends up in :func:`rk4_batch`: the model kernels, the lane
+#: kernel and this one (every compiled function of this module is emptied with it)
 BATCH_SOURCES = KERNEL_SOURCES + ('lanes.py', 'batch.py', 'crew.py')
-drop_stale_cache([rk4_batch], 'uvms_sim_ros.batch_sources.sha256', BATCH_SOURCES)
+drop_stale_cache([obj for obj in list(globals().values()) if isinstance(obj, CPUDispatcher)
+                  and obj.py_func.__module__ == __name__],
+                 'uvms_sim_ros.batch_sources.sha256', BATCH_SOURCES)

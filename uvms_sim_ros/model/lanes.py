@@ -95,7 +95,7 @@ from uvms_sim_ros.model.layout import (
     X_ZH,
 )
 
-__all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'lane_params',
+__all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'copy_lane', 'lane_params',
            'lanes_supported', 'rhs_lanes', 'rk4_lanes']
 
 #: systems per lane group: a compile-time constant, so that every address is a constant
@@ -545,17 +545,17 @@ def _stage_state(g: np.ndarray, h: float, k: int) -> None:
 
 @jit
 def rk4_lanes(g: np.ndarray, iw: np.ndarray, x0: np.ndarray, us: np.ndarray,
-              members: np.ndarray, nreal: int, dt: float, n: int, out: np.ndarray) -> bool:
+              members: np.ndarray, active: np.ndarray, dt: float, n: int,
+              out: np.ndarray) -> bool:
     """``kernels.rk4_n`` for a lane group: n RK4 steps of the systems ``members``.
 
     g: (N_LANE_GROUP,) the group's array (its parameters from :func:`lane_params`, then its
     work); iw: the members' common switches. x0, out: (B, NX) the batch's states before and
     after; us: (B, m, NU_INPUT) its input rows, step k row min(k, m - 1), whose current rates
-    must be zero. Lane l steps system members[l]; the first ``nreal`` lanes are written to
-    ``out``, the others repeat a member and are discarded. Returns False, with ``out`` not
-    written, if a lane's state left the finite range or its mass matrix was not positive
-    definite (the caller steps the members with rk4_n, which gives their status, index and
-    time).
+    must be zero. Lane l steps system members[l], and is written to ``out`` if active[l] is
+    not 0 (an inactive lane repeats another member's data, and is discarded). Returns False,
+    with ``out`` not written, if a lane's state left the finite range or its mass matrix was
+    not positive definite.
     """
     for l in range(L):
         b = members[l]
@@ -595,11 +595,19 @@ def rk4_lanes(g: np.ndarray, iw: np.ndarray, x0: np.ndarray, us: np.ndarray,
                 bad = bad or not abs(g[_W_X + k * L + l]) < STATE_LIMIT
         if bad:
             return False
-    for l in range(nreal):
-        b = members[l]
-        for k in range(NX):
-            out[b, k] = g[_W_X + k * L + l]
+    for l in range(L):
+        if active[l] != 0:
+            b = members[l]
+            for k in range(NX):
+                out[b, k] = g[_W_X + k * L + l]
     return True
+
+
+@jit
+def copy_lane(g: np.ndarray, src: int, dst: int) -> None:
+    """Give lane dst of a group's parameters those of lane src (:func:`lane_params` layout)."""
+    for k in range(N_LANE_PARAMS // L):
+        g[k * L + dst] = g[k * L + src]
 
 
 def _dispatchers() -> list[Any]:
