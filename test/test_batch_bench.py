@@ -10,6 +10,7 @@ import json
 import math
 
 from uvms_sim_ros.bench import batch_bench
+from uvms_sim_ros.model.lanes import ROUNDING_TOL
 
 
 def test_batch_bench_quick_prints_the_table_and_the_parity_check(tmp_path, capsys):
@@ -17,7 +18,8 @@ def test_batch_bench_quick_prints_the_table_and_the_parity_check(tmp_path, capsy
     assert batch_bench.main(['--quick', '--threads', '2', '--json', str(out)]) == 0
     text = capsys.readouterr().out
     assert 'system-steps per second' in text
-    assert 'bit for bit equal to one by one: yes' in text
+    assert 'all threads against one: bit for bit: yes' in text
+    assert 'batch against one by one: largest difference' in text
     assert 'target >= 5e+05 system-steps/s' in text and 'target batch >= 4 x' in text
     try:
         import mujoco  # noqa: F401
@@ -29,3 +31,4 @@ def test_batch_bench_quick_prints_the_table_and_the_parity_check(tmp_path, capsy
     for case in ('batch/20', 'batch1/20', 'single/20', 'batch/1', 'single/1'):
         assert math.isfinite(data['us_wall'][case]) and data['us_wall'][case] > 0.0, case
     assert data['check'] == []
+    assert 0.0 <= max(data['diffs'].values()) <= ROUNDING_TOL

@@ -12,6 +12,7 @@ from uvms_sim_ros.errors import DivergenceError
 from uvms_sim_ros.model import layout as L
 from uvms_sim_ros.model import load_params, UVMSModel
 from uvms_sim_ros.model.batch import BatchModel, stack_kernel_args
+from uvms_sim_ros.model.lanes import ROUNDING_TOL
 
 # every joint model, both presets, and every coupling mode (the decoupled ones carry 6 rows of
 # hydrostatic points instead of 2: the one array whose shape differs)
@@ -29,8 +30,6 @@ MIXED = (
 
 #: which of MIXED the lane kernel steps (flexible joints, coupling full, Spong rotors)
 MIXED_IN_LANES = [True, False, True, False, False, False, False, False]
-#: the lane kernel against rk4_n: equal to rounding, relative to the state's size
-LANE_TOL = 1e-11
 
 
 def _params():
@@ -38,12 +37,12 @@ def _params():
 
 
 def assert_same_states(got, want, lane, what):
-    """Bit for bit (rk4_n), or within LANE_TOL of the state's size (the lane kernel)."""
+    """Bit for bit (rk4_n), or within ROUNDING_TOL of the state's size (the lane kernel)."""
     if not lane:
         assert np.array_equal(got, want), what
         return
     err = float(np.max(np.abs(got - want)))
-    assert err <= LANE_TOL * max(1.0, float(np.max(np.abs(want)))), f'{what}: {err:.3g}'
+    assert err <= ROUNDING_TOL * max(1.0, float(np.max(np.abs(want)))), f'{what}: {err:.3g}'
 
 
 def _inputs(b):

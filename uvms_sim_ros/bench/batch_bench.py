@@ -17,7 +17,10 @@ rate):
   rigid stand-ins (:mod:`uvms_sim_ros.bench.mujoco_standin`), ``nstep = n`` per call from
   the states of the previous call, when mujoco is installed.
 
-It also checks that the batch and the one-by-one runs end bit for bit in the same states.
+It also checks that the batch ends in the states of the one-by-one runs to rounding (the lane
+kernel, :mod:`uvms_sim_ros.model.lanes`, does not fuse multiply-adds as the single stepper
+does; ``ROUNDING_TOL`` of the state's size) and bit for bit in the same states on all
+threads as on one.
 Every figure is the best of ``--repeats`` repeats taken round-robin over the cases (the
 :class:`~uvms_sim_ros.bench.model_bench.Best` of ``uvms_benchmark``); wall time, and the CPU
 time of the process in parentheses (over both cores it is up to twice the wall time).
@@ -38,6 +41,7 @@ from uvms_sim_ros.bench.model_bench import Best, CURRENT, INPUTS, machine_line, 
 from uvms_sim_ros.bench.mujoco_standin import make_standin
 from uvms_sim_ros.model import load_params
 from uvms_sim_ros.model.batch import BatchModel, default_threads
+from uvms_sim_ros.model.lanes import ROUNDING_TOL
 
 __all__ = ['TARGET_RATIO', 'TARGET_RATE', 'main', 'run']
 
@@ -55,8 +59,8 @@ def _inputs(nsys: int) -> np.ndarray:
     return u
 
 
-def _model_cases(nsys: int, n: int, periods: int, threads: int,
-                 check: list[str]) -> tuple[Cases, list[BatchModel]]:
+def _model_cases(nsys: int, n: int, periods: int, threads: int, check: list[str],
+                 diffs: dict[int, float]) -> tuple[Cases, list[BatchModel]]:
     """Build the timed closures of the batch (all threads, one thread) and of one by one."""
     params = load_params(overrides={'current': list(CURRENT)})
     u = _inputs(nsys)
@@ -87,9 +91,15 @@ def _model_cases(nsys: int, n: int, periods: int, threads: int,
         final['single'] = np.stack(xs)
 
     def compare() -> None:
-        for key in ('batch', 'batch1'):
-            if not np.array_equal(final[key], final['single']):
-                check.append(f'n = {n}: {key} differs from one by one')
+        ref = final['single']
+        err = float(np.max(np.abs(final['batch'] - ref))) / max(1.0, float(np.max(np.abs(ref))))
+        diffs[n] = max(diffs.get(n, 0.0), err)
+        found = []
+        if err > ROUNDING_TOL:
+            found.append(f'n = {n}: batch differs from one by one by {err:.2g} of the state')
+        if not np.array_equal(final['batch'], final['batch1']):
+            found.append(f'n = {n}: batch with {threads} threads differs from 1 thread')
+        check.extend(f for f in found if f not in check)
 
     steps = nsys * n * periods
     return ({f'batch/{n}': (batch_run(batches[0], 'batch'), steps),
@@ -129,15 +139,19 @@ def _mujoco_cases(nsys: int, n: int, periods: int, threads: int) -> tuple[Cases,
 
 def run(nsys: int, periods: int, repeats: int, threads: int, log: Callable[[str], None]) \
         -> dict[str, Any]:
-    """Measure every case round-robin; return {'best': Best, 'mujoco_error', 'check'}."""
+    """Measure every case round-robin; return {'best': Best, 'mujoco_error', 'check', 'diffs'}.
+
+    diffs: per n, the largest difference of batch and one by one, relative to the state's size.
+    """
     check: list[str] = []
+    diffs: dict[int, float] = {}
     cases: Cases = {}
     closers: list[Any] = []
     mj_error = ''
     t0 = time.perf_counter()
     for n in (20, 1):
         per = periods if n > 1 else periods * 20
-        c, batches = _model_cases(nsys, n, per, threads, check)
+        c, batches = _model_cases(nsys, n, per, threads, check, diffs)
         cases.update(c)
         closers += batches
         try:
@@ -158,7 +172,7 @@ def run(nsys: int, periods: int, repeats: int, threads: int, log: Callable[[str]
     finally:
         for c in closers:
             c.close()
-    return {'best': best, 'mujoco_error': mj_error, 'check': check}
+    return {'best': best, 'mujoco_error': mj_error, 'check': check, 'diffs': diffs}
 
 
 def _rate(best: Best, key: str) -> str:
@@ -192,8 +206,9 @@ def report(res: dict[str, Any], nsys: int, threads: int) -> list[str]:
         f'{"met" if s20 / b20 >= TARGET_RATIO else "NOT met"} ({s20 / b20:.2f}), n = 1 '
         f'{"met" if best.wall["single/1"] / best.wall["batch/1"] >= TARGET_RATIO else "NOT met"}'
         f' ({best.wall["single/1"] / best.wall["batch/1"]:.2f})',
-        'bit for bit equal to one by one: '
-        + ('yes' if not res['check'] else 'NO: ' + '; '.join(res['check'])),
+        f'batch against one by one: largest difference {max(res["diffs"].values()):.1e} of the '
+        f'state (the lane kernel rounds otherwise; limit {ROUNDING_TOL:g}); all threads against '
+        f'one: bit for bit: ' + ('yes' if not res['check'] else 'NO: ' + '; '.join(res['check'])),
     ]
     return lines
 
@@ -227,7 +242,8 @@ def main(argv: list[str] | None = None) -> int:
         best: Best = res['best']
         args.json.write_text(json.dumps({'us_wall': best.wall, 'us_cpu': best.cpu,
                                          'systems': args.systems, 'threads': threads,
-                                         'check': res['check']}, indent=2) + '\n',
+                                         'check': res['check'],
+                                         'diffs': res['diffs']}, indent=2) + '\n',
                              encoding='utf-8')
     return 0 if not res['check'] else 1
 

@@ -95,8 +95,8 @@ from uvms_sim_ros.model.layout import (
     X_ZH,
 )
 
-__all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'copy_lane', 'lane_params',
-           'lanes_supported', 'rhs_lanes', 'rk4_lanes']
+__all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'ROUNDING_TOL', 'copy_lane',
+           'lane_params', 'lanes_supported', 'rhs_lanes', 'rk4_lanes']
 
 #: systems per lane group: a compile-time constant, so that every address is a constant
 #: offset from one of two arrays and LLVM needs no run-time alias checks to vectorize
@@ -104,6 +104,10 @@ LANES = 8
 L = LANES
 #: hydrostatic point rows of the hull with coupling 'full' (weight and buoyancy)
 HULL_ROWS = 2
+#: the lane kernel's states against rk4_n's, relative to the state's size, after a few
+#: hundred steps (tests and the batch benchmark check it): the lanes' arithmetic is rk4_n's,
+#: but LLVM fuses multiply-adds into FMAs otherwise in vector code, so the last bits differ
+ROUNDING_TOL = 1e-11
 #: the divergence limit and phase wrap of kernels.rk4_n
 STATE_LIMIT = 1.0e8
 PHASE_WRAP = 1.0e4
