@@ -79,10 +79,10 @@ def generate(n: int) -> str:
 def generate_lanes(n: int) -> str:
     """Return the source of ``solve<n>_lanes``: :func:`generate`'s arithmetic across lanes.
 
-    The same operations in the same order for every lane l of the batch's structure-of-arrays
-    layout (:mod:`uvms_sim_ros.model.lanes`): A[i, j] of lane l at w[a + (n i + j) L + l],
-    b[i] at w[b + i L + l]; without the early returns, so that the loop over lanes
-    vectorizes: each lane's smallest pivot goes to w[piv + l], and the caller rejects a lane
+    The same operations in the same order for every lane ln of the batch's structure-of-arrays
+    layout (:mod:`uvms_sim_ros.model.lanes`): A[i, j] of lane ln at w[a + (n i + j) L + ln],
+    b[i] at w[b + i L + ln]; without the early returns, so that the loop over lanes
+    vectorizes: each lane's smallest pivot goes to w[piv + ln], and the caller rejects a lane
     whose pivot is not > 0.
     """
     lines = [
@@ -90,31 +90,32 @@ def generate_lanes(n: int) -> str:
         f'def solve{n}_lanes(w: np.ndarray, a: int, b: int, piv: int, L: int) -> None:',
         f'    """Solve A y = b in place for each of L lanes of w ({n}x{n}, :func:`solve{n}`).',
         '',
-        f'    A[i, j] of lane l is w[a + ({n} i + j) L + l] (lower triangle read, left unchanged),',
-        '    b[i] is w[b + i L + l]; w[piv + l] gets the lane\'s smallest pivot d_j (the system',
-        '    is positive definite if it is > 0). Meant to be inlined with constant offsets.',
+        f'    A[i, j] of lane ln is w[a + ({n} i + j) L + ln] (the lower triangle is read, left',
+        "    unchanged); b[i] is w[b + i L + ln]; w[piv + ln] gets the lane's smallest pivot d_j",
+        '    (the system is positive definite if it is > 0). Meant to be inlined with constant',
+        '    offsets.',
         '    """',
-        '    for l in range(L):',
+        '    for ln in range(L):',
     ]
     for j in range(n):
         terms = ''.join(f' - l{j}{k} * w{j}{k}' for k in range(j))
-        lines.append(f'        d{j} = w[a + {n * j + j} * L + l]{terms}')
+        lines.append(f'        d{j} = w[a + {n * j + j} * L + ln]{terms}')
         lines.append(f'        i{j} = 1.0 / d{j}')
         for i in range(j + 1, n):
             terms = ''.join(f' - l{i}{k} * w{j}{k}' for k in range(j))
-            lines.append(f'        w{i}{j} = w[a + {n * i + j} * L + l]{terms}')
+            lines.append(f'        w{i}{j} = w[a + {n * i + j} * L + ln]{terms}')
             lines.append(f'        l{i}{j} = w{i}{j} * i{j}')
     for i in range(n):
         terms = ''.join(f' - l{i}{k} * y{k}' for k in range(i))
-        lines.append(f'        y{i} = w[b + {i} * L + l]{terms}')
+        lines.append(f'        y{i} = w[b + {i} * L + ln]{terms}')
     for i in range(n - 1, -1, -1):
         terms = ''.join(f' - l{k}{i} * x{k}' for k in range(i + 1, n))
         lines.append(f'        x{i} = y{i} * i{i}{terms}')
-    lines.extend(f'        w[b + {i} * L + l] = x{i}' for i in range(n))
+    lines.extend(f'        w[b + {i} * L + ln] = x{i}' for i in range(n))
     smallest = 'd0'
     for j in range(1, n):
         smallest = f'min({smallest}, d{j})'
-    lines.append(f'        w[piv + l] = {smallest}')
+    lines.append(f'        w[piv + ln] = {smallest}')
     return '\n'.join(_wrap(line) for line in lines) + '\n'
 
 

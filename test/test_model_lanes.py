@@ -131,3 +131,19 @@ def test_a_diverging_neighbour_leaves_the_other_lanes_as_they_were():
     for k in range(LANES):
         if k != 3:
             assert np.array_equal(got[k], calm[k]), k
+
+
+def test_a_current_rate_sends_only_its_own_system_to_rk4_n():
+    p = load_params()
+    x0, u = _moving(LANES)
+    rows = np.repeat(u[:, None, :], 5, axis=1)
+    with BatchModel([p] * LANES, threads=1) as batch:
+        calm, _ = batch.step_n(x0, rows, 0.0, n=5)
+        rows[2, :, L.IU_CURRENT_RATE] = 0.3  # system 2's water accelerates
+        got, status = batch.step_n(x0, rows, 0.0, n=5)
+    assert status.ok().all()
+    model = UVMSModel(p)
+    assert np.array_equal(got[2], model.step_seq(x0[2], rows[2], 0.0)), 'rk4_n, bit for bit'
+    for k in range(LANES):
+        if k != 2:
+            assert np.array_equal(got[k], calm[k]), k

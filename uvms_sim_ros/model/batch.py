@@ -126,17 +126,13 @@ def _rk4_system(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarra
 
 
 @jit
-def _lanes_apply(members: np.ndarray, active: np.ndarray, us: np.ndarray) -> bool:
-    """True if a lane group can take this call: no current rate in its members' rows."""
-    for l in range(members.shape[0]):
-        if active[l] == 0:
-            continue
-        b = members[l]
-        for j in range(us.shape[1]):
-            for k in range(L.IU_CURRENT_RATE, L.IU_CURRENT_RATE + 3):
-                if us[b, j, k] != 0.0:
-                    return False
-    return True
+def _has_rates(us: np.ndarray, b: int) -> bool:
+    """Tell whether an input row of system b has a current rate (the lane kernel takes none)."""
+    for j in range(us.shape[1]):
+        for k in range(L.IU_CURRENT_RATE, L.IU_CURRENT_RATE + 3):
+            if us[b, j, k] != 0.0:
+                return True
+    return False
 
 
 @jit
@@ -144,47 +140,53 @@ def _step_group(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarra
                 hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray,
                 us: np.ndarray, t0: float, dt: float, n: int, out: np.ndarray,
                 status: np.ndarray, index: np.ndarray, times: np.ndarray, work: np.ndarray,
-                members: np.ndarray, active: np.ndarray, g: np.ndarray) -> int:
+                members: np.ndarray, active: np.ndarray, call: np.ndarray,
+                g: np.ndarray) -> int:
     """Step one lane group; return the number of its active members.
 
-    With the lane kernel when it can take the call. When a lane fails, every active member
-    is stepped by rk4_n, which gives a failing one its status; a member that failed leaves
-    the group for good (its lane takes another member's data, inactive), and the lane
-    kernel steps the others again: a member's states never depend on the others'.
+    A member whose rows carry a current rate is stepped by rk4_n for this call; the others
+    (``call``) by the lane kernel. When a lane fails, those are stepped by rk4_n, which
+    gives a failing one its status; a member that failed leaves the group for good (its lane
+    takes another member's data, inactive), and the lane kernel steps the others again: a
+    member's states never depend on the others'.
     """
     count = 0
-    for l in range(members.shape[0]):
-        count += active[l]
-    if count == 0:
-        return 0
-    if not _lanes_apply(members, active, us):
-        for l in range(members.shape[0]):
-            if active[l] != 0:
-                _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status,
-                            index, times, work, members[l])
+    lanes_left = 0
+    for ln in range(members.shape[0]):
+        call[ln] = active[ln]
+        if active[ln] == 0:
+            continue
+        count += 1
+        if _has_rates(us, members[ln]):
+            call[ln] = 0
+            _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status, index,
+                        times, work, members[ln])
+        else:
+            lanes_left += 1
+    if lanes_left == 0:
         return count
     t_end = t0 + n * dt if n > 0 else t0
     b_iw = iw[members[0]]
-    if not lanes.rk4_lanes(g, b_iw, x, us, members, active, dt, n, out):
+    if not lanes.rk4_lanes(g, b_iw, x, us, members, call, dt, n, out):
         keep = -1
-        for l in range(members.shape[0]):
-            if active[l] != 0:
+        for ln in range(members.shape[0]):
+            if call[ln] != 0:
                 _rk4_system(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out, status,
-                            index, times, work, members[l])
-                if status[members[l]] == OK and keep < 0:
-                    keep = l
-        for l in range(members.shape[0]):
-            if active[l] != 0 and status[members[l]] != OK:
-                active[l] = 0
+                            index, times, work, members[ln])
+                if status[members[ln]] == OK and keep < 0:
+                    keep = ln
+        for ln in range(members.shape[0]):
+            if call[ln] != 0 and status[members[ln]] != OK:
+                active[ln] = call[ln] = 0
                 if keep >= 0:
-                    members[l] = members[keep]
-                    lanes.copy_lane(g, keep, l)
-        if keep < 0 or not lanes.rk4_lanes(g, b_iw, x, us, members, active, dt, n, out):
+                    members[ln] = members[keep]
+                    lanes.copy_lane(g, keep, ln)
+        if keep < 0 or not lanes.rk4_lanes(g, b_iw, x, us, members, call, dt, n, out):
             return count  # the healthy members keep rk4_n's states for this call
-    for l in range(members.shape[0]):
-        if active[l] != 0:
-            index[members[l]] = -1
-            times[members[l]] = t_end
+    for ln in range(members.shape[0]):
+        if call[ln] != 0:
+            index[members[ln]] = -1
+            times[members[ln]] = t_end
     return count
 
 
@@ -193,8 +195,8 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
               hs: np.ndarray, nhs: np.ndarray, hsl: np.ndarray, x: np.ndarray, us: np.ndarray,
               t0: float, dt: float, n: int, out: np.ndarray, status: np.ndarray,
               index: np.ndarray, times: np.ndarray, work: np.ndarray, ctl: np.ndarray,
-              announce: int, groups: np.ndarray, active: np.ndarray, garr: np.ndarray,
-              singles: np.ndarray) -> int:
+              announce: int, groups: np.ndarray, active: np.ndarray, call: np.ndarray,
+              garr: np.ndarray, singles: np.ndarray) -> int:
     """Advance the systems of the work items this caller claims by n RK4 steps.
 
     x, out: (B, NX) states before and after; us: (B, m, NU_INPUT) input rows per system (step
@@ -202,7 +204,8 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
     a system whose status is not 0 is skipped (its ``out`` row is its ``x`` row), one that
     fails now gets rk4_n's (status, index, time). work: (N_WORK,) scratch of this caller.
     The items: the G lane groups ``groups`` (G, LANES) system indices, each lane active
-    (``active``, 1) or repeating a member (0), each group with its array ``garr[g]``
+    (``active``, 1) or repeating a member (0), ``call`` the same shape of scratch, each group
+    with its array ``garr[g]``
     (:mod:`~uvms_sim_ros.model.lanes`; :func:`_step_group`); then ``singles``, the other
     systems, in chunks of CHUNK stepped by ``rk4_n``. ctl: the int64 control array of a
     :class:`~uvms_sim_ros.model.crew.Crew` (or any with ctl[C_NEXT] = 0 for a caller alone):
@@ -228,7 +231,8 @@ def rk4_batch(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarray,
             break
         if c < ngroups:
             stepped += _step_group(pf, iw, inert, jr, hs, nhs, hsl, x, us, t0, dt, n, out,
-                                   status, index, times, work, groups[c], active[c], garr[c])
+                                   status, index, times, work, groups[c], active[c], call[c],
+                                   garr[c])
             continue
         s0 = (c - ngroups) * CHUNK
         for k in range(s0, min(s0 + CHUNK, singles.shape[0])):
@@ -352,6 +356,8 @@ class BatchModel:
         self._work = np.empty((self.threads, K.N_WORK))
         #: the lane groups (lanes.rk4_lanes) and the systems stepped alone (rk4_n)
         self._groups, self._active, self._garr, self._singles = lane_groups(self.models)
+        #: the lanes of each group the lane kernel steps in a call (scratch of rk4_batch)
+        self._call = np.zeros_like(self._active)
         #: the control array of a call on the calling thread alone
         self._solo = np.zeros(C_ACK, dtype=np.int64)
         self._crew = Crew(self.threads - 1, _share(self)) if self.threads > 1 else None
@@ -388,6 +394,7 @@ class BatchModel:
     def reset_status(self) -> None:
         """Mark every system as not failed (and back in its lane group)."""
         self._groups, self._active, self._garr, self._singles = lane_groups(self.models)
+        self._call = np.zeros_like(self._active)
         self.status.status[:] = OK
         self.status.state_index[:] = -1
         self.status.time[:] = 0.0
@@ -481,8 +488,8 @@ class BatchModel:
         job.counts[thread] = rk4_batch(a.pf, a.iw, a.inert, a.jr, a.hs, a.nhs, a.hsl, job.x,
                                        job.us, job.t, job.dt, job.n, job.out, s.status,
                                        s.state_index, s.time, self._work[thread], job.ctl,
-                                       announce, self._groups, self._active, self._garr,
-                                       self._singles)
+                                       announce, self._groups, self._active,
+                                       self._call, self._garr, self._singles)
 
 
 def _share(batch: BatchModel) -> Any:

@@ -190,7 +190,7 @@ def friction_torque(pf: np.ndarray, w: float) -> float:
 
 @jit
 def stribeck_factors(pf: np.ndarray, w: float) -> tuple[float, float]:
-    """The two factors of :func:`friction_torque`: sig(w) and F_C + F_S exp(-(|w|/v_s)^mu_s).
+    """Return the factors of :func:`friction_torque`: sig(w), F_C + F_S exp(-(|w|/v_s)^mu_s).
 
     Kept apart for the batch's lane kernel, which takes them (the calls into libm) in a loop
     of their own and multiplies them where ``friction_torque`` does.

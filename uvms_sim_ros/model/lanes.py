@@ -4,7 +4,7 @@
 
 :func:`rk4_lanes` takes n RK4 steps of W systems that share their switches (``iw``) and
 differ in their parameters, states and inputs. Every array holds the systems along its last
-axis (structure of arrays: ``X[k, l]`` is state k of lane l), and the right-hand side
+axis (structure of arrays: ``X[k, ln]`` is state k of lane ln), and the right-hand side
 :func:`rhs_lanes` is a sequence of loops over the lanes whose bodies are straight-line
 arithmetic, so that LLVM vectorizes them (4 lanes per AVX2 instruction). The calls into libm
 (cos, sin, tanh, exp, pow) are gathered into one loop of their own, which does not vectorize.
@@ -139,9 +139,9 @@ N_LANE_PARAMS = _Q_HSL + 16 * L
 # scratch rows of one right-hand side
 (_C1, _S1, _C2, _S2, _COS0, _COS1, _COS2, _TAU1, _TAU2, _ZD1, _ZD2, _SIG1, _SIG2, _LEV1, _LEV2,
  _VC, _RATE, _V0, _V1, _V2, _F0, _F1, _F2, _M88, _M99, _ZERO, _PIV) = (
-    N_LANE_PARAMS + r * L for r in (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 18, 21, 27, 33, 39,
-                    45, 51, 57, 58, 59, 60))
-_W_A = N_LANE_PARAMS + 61 * L               # lower triangle of M[:8, :8], row major (8, 8)
+    N_LANE_PARAMS + r * L for r in (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 18,
+                                    21, 27, 33, 39, 45, 51, 57, 58, 59, 60))
+_W_A = N_LANE_PARAMS + 61 * L  # lower triangle of M[:8, :8], row major (8, 8)
 _W_IC = _W_A + 64 * L       # composite inertias (2, 6, 6): [0] the whole arm on the hull
 _W_RR = _W_IC + 72 * L      # right side Q - C, then the solution (10)
 _W_XT = _W_RR + 10 * L      # the stage state (NX)
@@ -157,18 +157,17 @@ def lane_params(kps: list, q: np.ndarray) -> None:
 
     Lanes past the last system repeat it (their results are discarded).
     """
-    for l in range(L):
-        kp = kps[min(l, len(kps) - 1)]
+    for ln in range(L):
+        kp = kps[min(ln, len(kps) - 1)]
         for start, arr in ((0, kp.pf), (_Q_IN, kp.inert), (_Q_JR, kp.jr), (_Q_HS, kp.hs),
                            (_Q_HSL, kp.hsl)):
             flat = np.asarray(arr, dtype=np.float64).ravel()
-            q[start + l:start + flat.size * L:L] = flat
-
+            q[start + ln:start + flat.size * L:L] = flat
 
 
 @jit
 def lanes_supported(iw: np.ndarray) -> bool:
-    """True if switches ``iw`` are a configuration :func:`rk4_lanes` steps (module docstring).
+    """Tell whether switches ``iw`` are a configuration :func:`rk4_lanes` steps (module doc).
 
     Coupling 'full' with Spong rotors and flexible joints (the identity reduction, an 8 x 8
     system), no depth profile and the 'standard' VIV formula.
@@ -184,67 +183,67 @@ def _inert(which: int, k: int) -> int:
 
 
 @inline
-def _mv(g: np.ndarray, o: int, l: int, m: Vec6) -> Vec6:
-    """``spatial.mv`` of lane l: the 6x6 matrix at offset o of g times m."""
+def _mv(g: np.ndarray, o: int, ln: int, m: Vec6) -> Vec6:
+    """``spatial.mv`` of lane ln: the 6x6 matrix at offset o of g times m."""
     m0, m1, m2, m3, m4, m5 = m
     return (
-        g[o + 0 * L + l] * m0 + g[o + 1 * L + l] * m1 + g[o + 2 * L + l] * m2
-        + g[o + 3 * L + l] * m3 + g[o + 4 * L + l] * m4 + g[o + 5 * L + l] * m5,
-        g[o + 6 * L + l] * m0 + g[o + 7 * L + l] * m1 + g[o + 8 * L + l] * m2
-        + g[o + 9 * L + l] * m3 + g[o + 10 * L + l] * m4 + g[o + 11 * L + l] * m5,
-        g[o + 12 * L + l] * m0 + g[o + 13 * L + l] * m1 + g[o + 14 * L + l] * m2
-        + g[o + 15 * L + l] * m3 + g[o + 16 * L + l] * m4 + g[o + 17 * L + l] * m5,
-        g[o + 18 * L + l] * m0 + g[o + 19 * L + l] * m1 + g[o + 20 * L + l] * m2
-        + g[o + 21 * L + l] * m3 + g[o + 22 * L + l] * m4 + g[o + 23 * L + l] * m5,
-        g[o + 24 * L + l] * m0 + g[o + 25 * L + l] * m1 + g[o + 26 * L + l] * m2
-        + g[o + 27 * L + l] * m3 + g[o + 28 * L + l] * m4 + g[o + 29 * L + l] * m5,
-        g[o + 30 * L + l] * m0 + g[o + 31 * L + l] * m1 + g[o + 32 * L + l] * m2
-        + g[o + 33 * L + l] * m3 + g[o + 34 * L + l] * m4 + g[o + 35 * L + l] * m5)
+        g[o + 0 * L + ln] * m0 + g[o + 1 * L + ln] * m1 + g[o + 2 * L + ln] * m2
+        + g[o + 3 * L + ln] * m3 + g[o + 4 * L + ln] * m4 + g[o + 5 * L + ln] * m5,
+        g[o + 6 * L + ln] * m0 + g[o + 7 * L + ln] * m1 + g[o + 8 * L + ln] * m2
+        + g[o + 9 * L + ln] * m3 + g[o + 10 * L + ln] * m4 + g[o + 11 * L + ln] * m5,
+        g[o + 12 * L + ln] * m0 + g[o + 13 * L + ln] * m1 + g[o + 14 * L + ln] * m2
+        + g[o + 15 * L + ln] * m3 + g[o + 16 * L + ln] * m4 + g[o + 17 * L + ln] * m5,
+        g[o + 18 * L + ln] * m0 + g[o + 19 * L + ln] * m1 + g[o + 20 * L + ln] * m2
+        + g[o + 21 * L + ln] * m3 + g[o + 22 * L + ln] * m4 + g[o + 23 * L + ln] * m5,
+        g[o + 24 * L + ln] * m0 + g[o + 25 * L + ln] * m1 + g[o + 26 * L + ln] * m2
+        + g[o + 27 * L + ln] * m3 + g[o + 28 * L + ln] * m4 + g[o + 29 * L + ln] * m5,
+        g[o + 30 * L + ln] * m0 + g[o + 31 * L + ln] * m1 + g[o + 32 * L + ln] * m2
+        + g[o + 33 * L + ln] * m3 + g[o + 34 * L + ln] * m4 + g[o + 35 * L + ln] * m5)
 
 
 @inline
-def _block3(Y: np.ndarray, o: int, i0: int, j0: int, l: int) -> tuple[float, ...]:
-    """``spatial.block3`` of lane l: Y's 6x6 matrix at offset o, rows i0.., columns j0.."""
-    return (Y[o + (6 * i0 + j0) * L + l], Y[o + (6 * i0 + j0 + 1) * L + l],
-            Y[o + (6 * i0 + j0 + 2) * L + l],
-            Y[o + (6 * i0 + j0 + 6) * L + l], Y[o + (6 * i0 + j0 + 7) * L + l],
-            Y[o + (6 * i0 + j0 + 8) * L + l],
-            Y[o + (6 * i0 + j0 + 12) * L + l], Y[o + (6 * i0 + j0 + 13) * L + l],
-            Y[o + (6 * i0 + j0 + 14) * L + l])
+def _block3(Y: np.ndarray, o: int, i0: int, j0: int, ln: int) -> tuple[float, ...]:
+    """``spatial.block3`` of lane ln: Y's 6x6 matrix at offset o, rows i0.., columns j0.."""
+    return (Y[o + (6 * i0 + j0) * L + ln], Y[o + (6 * i0 + j0 + 1) * L + ln],
+            Y[o + (6 * i0 + j0 + 2) * L + ln],
+            Y[o + (6 * i0 + j0 + 6) * L + ln], Y[o + (6 * i0 + j0 + 7) * L + ln],
+            Y[o + (6 * i0 + j0 + 8) * L + ln],
+            Y[o + (6 * i0 + j0 + 12) * L + ln], Y[o + (6 * i0 + j0 + 13) * L + ln],
+            Y[o + (6 * i0 + j0 + 14) * L + ln])
 
 
 @inline
 def _add_child_inertia(c: float, s: float, r: Vec3, Y: np.ndarray, yo: int, base: np.ndarray,
-                       bo: int, out: np.ndarray, oo: int, l: int) -> None:
-    """``spatial.add_child_inertia`` of lane l (the same blocks, sums and order).
+                       bo: int, out: np.ndarray, oo: int, ln: int) -> None:
+    """``spatial.add_child_inertia`` of lane ln (the same blocks, sums and order).
 
     out's 6x6 at offset oo = base's at bo + X^T (Y's at yo) X.
     """
-    A = rot3(c, s, _block3(Y, yo, 0, 0, l))
-    B = rot3(c, s, _block3(Y, yo, 0, 3, l))
-    C = rot3(c, s, _block3(Y, yo, 3, 3, l))
+    A = rot3(c, s, _block3(Y, yo, 0, 0, ln))
+    B = rot3(c, s, _block3(Y, yo, 0, 3, ln))
+    C = rot3(c, s, _block3(Y, yo, 3, 3, ln))
     rx, ry, rz = r
     P = skew_left(rx, ry, rz, C)
     Q = skew_right(B, rx, ry, rz)
     PS = skew_right(P, rx, ry, rz)
     for i in range(3):
         for j in range(3):
-            out[oo + (6 * i + j) * L + l] = (base[bo + (6 * i + j) * L + l] + A[3 * i + j]
-                                             - Q[3 * i + j] - Q[3 * j + i] - PS[3 * i + j])
+            out[oo + (6 * i + j) * L + ln] = (base[bo + (6 * i + j) * L + ln] + A[3 * i + j]
+                                              - Q[3 * i + j] - Q[3 * j + i] - PS[3 * i + j])
             tr = B[3 * i + j] + P[3 * i + j]
-            out[oo + (6 * i + 3 + j) * L + l] = base[bo + (6 * i + 3 + j) * L + l] + tr
-            out[oo + (6 * (3 + j) + i) * L + l] = base[bo + (6 * (3 + j) + i) * L + l] + tr
-            out[oo + (6 * (3 + i) + 3 + j) * L + l] = (base[bo + (6 * (3 + i) + 3 + j) * L + l]
-                                                       + C[3 * i + j])
+            out[oo + (6 * i + 3 + j) * L + ln] = base[bo + (6 * i + 3 + j) * L + ln] + tr
+            out[oo + (6 * (3 + j) + i) * L + ln] = base[bo + (6 * (3 + j) + i) * L + ln] + tr
+            k = bo + (6 * (3 + i) + 3 + j) * L + ln
+            out[oo + (6 * (3 + i) + 3 + j) * L + ln] = base[k] + C[3 * i + j]
 
 
 @inline
 def _hydrostatic(g: np.ndarray, o: int, k0: int, k1: int, ux: float, uy: float, uz: float,
-                 l: int) -> Vec6:
-    """``forces.hydrostatic`` of lane l: rows (x, y, z, F_up) at offset o of g."""
+                 ln: int) -> Vec6:
+    """``forces.hydrostatic`` of lane ln: rows (x, y, z, F_up) at offset o of g."""
     n0 = n1 = n2 = f0 = f1 = f2 = 0.0
     for k in range(k0, k1):
-        r = o + 4 * k * L + l
+        r = o + 4 * k * L + ln
         px, py, pz, fu = g[r], g[r + L], g[r + 2 * L], g[r + 3 * L]
         fx, fy, fz = fu * ux, fu * uy, fu * uz
         n0 += py * fz - pz * fy
@@ -257,27 +256,27 @@ def _hydrostatic(g: np.ndarray, o: int, k0: int, k1: int, ux: float, uy: float, 
 
 
 @inline
-def _get6(g: np.ndarray, o: int, l: int) -> Vec6:
-    return (g[o + l], g[o + L + l], g[o + 2 * L + l], g[o + 3 * L + l], g[o + 4 * L + l],
-            g[o + 5 * L + l])
+def _get6(g: np.ndarray, o: int, ln: int) -> Vec6:
+    return (g[o + ln], g[o + L + ln], g[o + 2 * L + ln], g[o + 3 * L + ln], g[o + 4 * L + ln],
+            g[o + 5 * L + ln])
 
 
 @inline
-def _put6(g: np.ndarray, o: int, l: int, v: Vec6) -> None:
+def _put6(g: np.ndarray, o: int, ln: int, v: Vec6) -> None:
     for k in range(6):
-        g[o + k * L + l] = v[k]
+        g[o + k * L + ln] = v[k]
 
 
 @inline
-def _r(g: np.ndarray, body: int, l: int) -> Vec3:
-    """jr[body] of lane l: the joint's origin in its parent."""
-    o = _Q_JR + 3 * body * L + l
+def _r(g: np.ndarray, body: int, ln: int) -> Vec3:
+    """jr[body] of lane ln: the joint's origin in its parent."""
+    o = _Q_JR + 3 * body * L + ln
     return (g[o], g[o + L], g[o + 2 * L])
 
 
 @jit
 def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
-    """The libm calls of one right-hand side, per lane (this loop does not vectorize).
+    """Make the libm calls of one right-hand side, per lane (this loop does not vectorize).
 
     cos/sin of the link angles; cos of the VIV phases; the Stribeck factors and the joint
     torque and Bouc-Wen rate of both joints (``forces.stribeck_factors``, ``joint_torque``).
@@ -287,29 +286,28 @@ def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
     viv_links = hydro and iw[I_VIV_LINKS] == 1
     friction = iw[I_FRICTION] == 1
     x = _W_XT
-    for l in range(L):
-        g[_C1 + l], g[_S1 + l] = (math.cos(g[x + X_ALPHA * L + l]),
-                                  math.sin(g[x + X_ALPHA * L + l]))
-        g[_C2 + l], g[_S2 + l] = (math.cos(g[x + (X_ALPHA + 1) * L + l]),
-                                  math.sin(g[x + (X_ALPHA + 1) * L + l]))
-        g[_COS0 + l] = math.cos(g[x + X_PHASE * L + l]) if viv_hull else 0.0
-        g[_COS1 + l] = math.cos(g[x + (X_PHASE + 1) * L + l]) if viv_links else 0.0
-        g[_COS2 + l] = math.cos(g[x + (X_PHASE + 2) * L + l]) if viv_links else 0.0
-        pf = g[l:N_PF * L:L]
+    for ln in range(L):
+        a1, a2 = g[x + X_ALPHA * L + ln], g[x + (X_ALPHA + 1) * L + ln]
+        g[_C1 + ln], g[_S1 + ln] = math.cos(a1), math.sin(a1)
+        g[_C2 + ln], g[_S2 + ln] = math.cos(a2), math.sin(a2)
+        g[_COS0 + ln] = math.cos(g[x + X_PHASE * L + ln]) if viv_hull else 0.0
+        g[_COS1 + ln] = math.cos(g[x + (X_PHASE + 1) * L + ln]) if viv_links else 0.0
+        g[_COS2 + ln] = math.cos(g[x + (X_PHASE + 2) * L + ln]) if viv_links else 0.0
+        pf = g[ln:N_PF * L:L]
         N = pf[P_N]
         for n in range(2):
-            ad = g[x + (X_ALPHA_DOT + n) * L + l]
-            bd = g[x + (X_BETA_DOT + n) * L + l]
+            ad = g[x + (X_ALPHA_DOT + n) * L + ln]
+            bd = g[x + (X_BETA_DOT + n) * L + ln]
             sig = level = 0.0
             if friction:
                 sig, level = stribeck_factors(pf, bd)
-            g[_SIG1 + n * L + l] = sig
-            g[_LEV1 + n * L + l] = level
-            tau, zd = joint_torque(pf, iw, g[x + (X_BETA + n) * L + l] / N
-                                   - g[x + (X_ALPHA + n) * L + l], bd / N - ad,
-                                   g[x + (X_ZH + n) * L + l])
-            g[_TAU1 + n * L + l] = tau
-            g[_ZD1 + n * L + l] = zd
+            g[_SIG1 + n * L + ln] = sig
+            g[_LEV1 + n * L + ln] = level
+            tau, zd = joint_torque(pf, iw, g[x + (X_BETA + n) * L + ln] / N
+                                   - g[x + (X_ALPHA + n) * L + ln], bd / N - ad,
+                                   g[x + (X_ZH + n) * L + ln])
+            g[_TAU1 + n * L + ln] = tau
+            g[_ZD1 + n * L + ln] = zd
 
 
 @jit
@@ -317,44 +315,44 @@ def _forward(g: np.ndarray) -> None:
     """Attitude, current, twists, inertial biases, thrust and hydrostatics (rhs_into's start)."""
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     x, u = _W_XT, _W_U
-    for l in range(L):
+    for ln in range(L):
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(
-            g[x + X_QUAT * L + l], g[x + (X_QUAT + 1) * L + l], g[x + (X_QUAT + 2) * L + l],
-            g[x + (X_QUAT + 3) * L + l])
-        cx = g[u + IU_CURRENT * L + l]
-        cy = g[u + (IU_CURRENT + 1) * L + l]
-        cz = g[u + (IU_CURRENT + 2) * L + l]
+            g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln], g[x + (X_QUAT + 2) * L + ln],
+            g[x + (X_QUAT + 3) * L + ln])
+        cx = g[u + IU_CURRENT * L + ln]
+        cy = g[u + (IU_CURRENT + 1) * L + ln]
+        cz = g[u + (IU_CURRENT + 2) * L + ln]
         vcx = R00 * cx + R10 * cy + R20 * cz
         vcy = R01 * cx + R11 * cy + R21 * cz
         vcz = R02 * cx + R12 * cy + R22 * cz
         ux0, uy0, uz0 = R20, R21, R22
-        nu = _get6(g, x + X_NU * L, l)
+        nu = _get6(g, x + X_NU * L, ln)
         V0 = (nu[3], nu[4], nu[5], nu[0] - vcx, nu[1] - vcy, nu[2] - vcz)
-        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
-        r1 = _r(g, 1, l)
-        r2 = _r(g, 2, l)
-        V1, A1 = joint_child(c1, s1, r1, V0, zero, g[x + X_ALPHA_DOT * L + l])
-        V2, A2 = joint_child(c2, s2, r2, V1, A1, g[x + (X_ALPHA_DOT + 1) * L + l])
+        c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
+        r1 = _r(g, 1, ln)
+        r2 = _r(g, 2, ln)
+        V1, A1 = joint_child(c1, s1, r1, V0, zero, g[x + X_ALPHA_DOT * L + ln])
+        V2, A2 = joint_child(c2, s2, r2, V1, A1, g[x + (X_ALPHA_DOT + 1) * L + ln])
         ux1, uy1, uz1 = c1 * ux0 - s1 * uz0, uy0, s1 * ux0 + c1 * uz0
         ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
-        F0 = cross_force(V0, _mv(g, _inert(_IB, _HULL), l, V0))
-        F1 = add(_mv(g, _inert(_IA, _LINK1), l, A1),
-                 cross_force(V1, _mv(g, _inert(_IB, _LINK1), l, V1)))
-        F2 = add(_mv(g, _inert(_IA, _LINK2), l, A2),
-                 cross_force(V2, _mv(g, _inert(_IB, _LINK2), l, V2)))
-        F0 = sub(F0, (g[u + IU_TORQUE * L + l], g[u + (IU_TORQUE + 1) * L + l],
-                      g[u + (IU_TORQUE + 2) * L + l], g[u + IU_FORCE * L + l],
-                      g[u + (IU_FORCE + 1) * L + l], g[u + (IU_FORCE + 2) * L + l]))
-        F0 = sub(F0, _hydrostatic(g, _Q_HS, 0, HULL_ROWS, ux0, uy0, uz0, l))
-        F1 = sub(F1, _hydrostatic(g, _Q_HSL, 0, 2, ux1, uy1, uz1, l))
-        F2 = sub(F2, _hydrostatic(g, _Q_HSL, 2, 4, ux2, uy2, uz2, l))
-        g[_VC + l], g[_VC + L + l], g[_VC + 2 * L + l] = vcx, vcy, vcz
-        _put6(g, _V0, l, V0)
-        _put6(g, _V1, l, V1)
-        _put6(g, _V2, l, V2)
-        _put6(g, _F0, l, F0)
-        _put6(g, _F1, l, F1)
-        _put6(g, _F2, l, F2)
+        F0 = cross_force(V0, _mv(g, _inert(_IB, _HULL), ln, V0))
+        F1 = add(_mv(g, _inert(_IA, _LINK1), ln, A1),
+                 cross_force(V1, _mv(g, _inert(_IB, _LINK1), ln, V1)))
+        F2 = add(_mv(g, _inert(_IA, _LINK2), ln, A2),
+                 cross_force(V2, _mv(g, _inert(_IB, _LINK2), ln, V2)))
+        F0 = sub(F0, (g[u + IU_TORQUE * L + ln], g[u + (IU_TORQUE + 1) * L + ln],
+                      g[u + (IU_TORQUE + 2) * L + ln], g[u + IU_FORCE * L + ln],
+                      g[u + (IU_FORCE + 1) * L + ln], g[u + (IU_FORCE + 2) * L + ln]))
+        F0 = sub(F0, _hydrostatic(g, _Q_HS, 0, HULL_ROWS, ux0, uy0, uz0, ln))
+        F1 = sub(F1, _hydrostatic(g, _Q_HSL, 0, 2, ux1, uy1, uz1, ln))
+        F2 = sub(F2, _hydrostatic(g, _Q_HSL, 2, 4, ux2, uy2, uz2, ln))
+        g[_VC + ln], g[_VC + L + ln], g[_VC + 2 * L + ln] = vcx, vcy, vcz
+        _put6(g, _V0, ln, V0)
+        _put6(g, _V1, ln, V1)
+        _put6(g, _V2, ln, V2)
+        _put6(g, _F0, ln, F0)
+        _put6(g, _F1, ln, F1)
+        _put6(g, _F2, ln, F2)
 
 
 @jit
@@ -363,32 +361,32 @@ def _hydrodynamics(g: np.ndarray, iw: np.ndarray) -> None:
     drag = iw[I_DRAG]
     viv_hull = iw[I_VIV_HULL]
     viv_links = iw[I_VIV_LINKS]
-    for l in range(L):
-        V0 = _get6(g, _V0, l)
+    for ln in range(L):
+        V0 = _get6(g, _V0, ln)
         o, a, b = V0[0], V0[1], V0[2]
         vu, vv, vw = V0[3], V0[4], V0[5]
-        d = P_HULL_DAMPING * L + l
+        d = P_HULL_DAMPING * L + ln
         dmp = (g[d + 3 * L] * o, g[d + 4 * L] * a, g[d + 5 * L] * b, g[d] * vu,
                g[d + L] * vv, g[d + 2 * L] * vw)
-        F0 = add(_get6(g, _F0, l), dmp)
-        rho, d_v, l_v = g[P_RHO * L + l], g[P_D_V * L + l], g[P_L_V * L + l]
+        F0 = add(_get6(g, _F0, ln), dmp)
+        rho, d_v, l_v = g[P_RHO * L + ln], g[P_D_V * L + ln], g[P_L_V * L + ln]
         if drag == 1:
             area = 0.25 * math.pi * d_v * d_v
-            ax = 0.5 * rho * g[P_C_D_AXIAL * L + l] * area * abs(vu) * vu
+            ax = 0.5 * rho * g[P_C_D_AXIAL * L + ln] * area * abs(vu) * vu
             F0 = (F0[0], F0[1], F0[2], F0[3] + ax, F0[4], F0[5])
-        c_d, c_l, st = g[P_C_D * L + l], g[P_C_L * L + l], g[P_ST * L + l]
+        c_d, c_l, st = g[P_C_D * L + ln], g[P_C_L * L + ln], g[P_ST * L + ln]
         w0, rate0 = cylinder_law(rho, c_d, c_l, st, drag, 0, V0, -0.5 * l_v, l_v, d_v,
-                                 viv_hull, g[_COS0 + l])
-        w1, rate1 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V1, l), 0.0,
-                                 g[P_L_LINK * L + l], g[P_D_LINK * L + l], viv_links,
-                                 g[_COS1 + l])
-        w2, rate2 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V2, l), 0.0,
-                                 g[(P_L_LINK + 1) * L + l], g[(P_D_LINK + 1) * L + l],
-                                 viv_links, g[_COS2 + l])
-        _put6(g, _F0, l, sub(F0, w0))
-        _put6(g, _F1, l, sub(_get6(g, _F1, l), w1))
-        _put6(g, _F2, l, sub(_get6(g, _F2, l), w2))
-        g[_RATE + l], g[_RATE + L + l], g[_RATE + 2 * L + l] = rate0, rate1, rate2
+                                 viv_hull, g[_COS0 + ln])
+        w1, rate1 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V1, ln), 0.0,
+                                 g[P_L_LINK * L + ln], g[P_D_LINK * L + ln], viv_links,
+                                 g[_COS1 + ln])
+        w2, rate2 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V2, ln), 0.0,
+                                 g[(P_L_LINK + 1) * L + ln], g[(P_D_LINK + 1) * L + ln],
+                                 viv_links, g[_COS2 + ln])
+        _put6(g, _F0, ln, sub(F0, w0))
+        _put6(g, _F1, ln, sub(_get6(g, _F1, ln), w1))
+        _put6(g, _F2, ln, sub(_get6(g, _F2, ln), w2))
+        g[_RATE + ln], g[_RATE + L + ln], g[_RATE + 2 * L + ln] = rate0, rate1, rate2
 
 
 @jit
@@ -397,66 +395,66 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
     friction = iw[I_FRICTION] == 1
     gear_paper = iw[I_GEAR_PAPER] == 1
     x, u, rr = _W_XT, _W_U, _W_RR
-    for l in range(L):
-        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
-        r1 = _r(g, 1, l)
-        r2 = _r(g, 2, l)
-        F2 = _get6(g, _F2, l)
+    for ln in range(L):
+        c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
+        r1 = _r(g, 1, ln)
+        r2 = _r(g, 2, ln)
+        F2 = _get6(g, _F2, ln)
         C7 = F2[1]
-        F1 = add(_get6(g, _F1, l), xf(c2, s2, r2, F2))
+        F1 = add(_get6(g, _F1, ln), xf(c2, s2, r2, F2))
         C6 = F1[1]
-        F0 = add(_get6(g, _F0, l), xf(c1, s1, r1, F1))
-        N = g[P_N * L + l]
+        F0 = add(_get6(g, _F0, ln), xf(c1, s1, r1, F1))
+        N = g[P_N * L + ln]
         Q6 = Q7 = Q8 = Q9 = 0.0
         for n in range(2):
-            ad = g[x + (X_ALPHA_DOT + n) * L + l]
-            bd = g[x + (X_BETA_DOT + n) * L + l]
-            qa = -g[(P_C_ALPHA + n) * L + l] * ad
-            qb = g[u + (IU_MOTOR + n) * L + l] - g[(P_C_BETA + n) * L + l] * bd
+            ad = g[x + (X_ALPHA_DOT + n) * L + ln]
+            bd = g[x + (X_BETA_DOT + n) * L + ln]
+            qa = -g[(P_C_ALPHA + n) * L + ln] * ad
+            qb = g[u + (IU_MOTOR + n) * L + ln] - g[(P_C_BETA + n) * L + ln] * bd
             if friction:
-                qb -= g[_SIG1 + n * L + l] * g[_LEV1 + n * L + l]
-            tau = g[_TAU1 + n * L + l]
+                qb -= g[_SIG1 + n * L + ln] * g[_LEV1 + n * L + ln]
+            tau = g[_TAU1 + n * L + ln]
             qa += tau
             qb -= tau if gear_paper else tau / N
             if n == 0:
                 Q6, Q8 = qa, qb
             else:
                 Q7, Q9 = qa, qb
-        zero = g[_ZERO + l]  # rhs_into's Qq = Qr = C8 = C9 = 0.0, as values (not folded)
-        g[rr + l] = -F0[3]
-        g[rr + L + l] = -F0[4]
-        g[rr + 2 * L + l] = -F0[5]
-        g[rr + 3 * L + l] = -F0[0]
-        g[rr + 4 * L + l] = zero - F0[1]
-        g[rr + 5 * L + l] = zero - F0[2]
-        g[rr + 6 * L + l] = Q6 - C6
-        g[rr + 7 * L + l] = Q7 - C7
-        g[rr + 8 * L + l] = Q8 - zero
-        g[rr + 9 * L + l] = Q9 - zero
+        zero = g[_ZERO + ln]  # rhs_into's Qq = Qr = C8 = C9 = 0.0, as values (not folded)
+        g[rr + ln] = -F0[3]
+        g[rr + L + ln] = -F0[4]
+        g[rr + 2 * L + ln] = -F0[5]
+        g[rr + 3 * L + ln] = -F0[0]
+        g[rr + 4 * L + ln] = zero - F0[1]
+        g[rr + 5 * L + ln] = zero - F0[2]
+        g[rr + 6 * L + ln] = Q6 - C6
+        g[rr + 7 * L + ln] = Q7 - C7
+        g[rr + 8 * L + ln] = Q8 - zero
+        g[rr + 9 * L + ln] = Q9 - zero
 
 
 @jit
 def _mass_matrix(g: np.ndarray) -> None:
     """Lower triangle of M[:8, :8] into the A region, M[8, 8] and M[9, 9] into scratch."""
     ic0, ic1 = _W_IC, _W_IC + 36 * L
-    for l in range(L):
-        c1, s1, c2, s2 = g[_C1 + l], g[_S1 + l], g[_C2 + l], g[_S2 + l]
-        r1 = _r(g, 1, l)
-        r2 = _r(g, 2, l)
+    for ln in range(L):
+        c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
+        r1 = _r(g, 1, ln)
+        r2 = _r(g, 2, ln)
         _add_child_inertia(c2, s2, r2, g, _inert(_IA, _LINK2), g, _inert(_IA, _LINK1), g, ic1,
-                           l)
-        _add_child_inertia(c1, s1, r1, g, ic1, g, _inert(_IA, _HULL), g, ic0, l)
-        o = _inert(_IA, _LINK2) + l
+                           ln)
+        _add_child_inertia(c1, s1, r1, g, ic1, g, _inert(_IA, _HULL), g, ic0, ln)
+        o = _inert(_IA, _LINK2) + ln
         f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
              g[o + 31 * L])
-        a = _W_A + l
+        a = _W_A + ln
         g[a + 63 * L] = f[1]
         col = xf(c2, s2, r2, f)
         g[a + 62 * L] = col[1]
         h = xf(c1, s1, r1, col)
         g[a + 56 * L], g[a + 57 * L], g[a + 58 * L] = h[3], h[4], h[5]
         g[a + 59 * L], g[a + 60 * L], g[a + 61 * L] = h[0], h[1], h[2]
-        o = ic1 + l
+        o = ic1 + ln
         f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
              g[o + 31 * L])
         m66 = f[1]
@@ -465,45 +463,45 @@ def _mass_matrix(g: np.ndarray) -> None:
         g[a + 51 * L], g[a + 52 * L], g[a + 53 * L] = h[0], h[1], h[2]
         for i in range(3):
             for j in range(3):
-                g[a + (8 * i + j) * L] = g[ic0 + (6 * (3 + i) + 3 + j) * L + l]
-                g[a + (8 * (3 + i) + j) * L] = g[ic0 + (6 * i + 3 + j) * L + l]
-                g[a + (8 * (3 + i) + 3 + j) * L] = g[ic0 + (6 * i + j) * L + l]
-        zero = g[_ZERO + l]
-        g[_M88 + l] = zero + g[P_J_SPONG * L + l]
-        g[_M99 + l] = zero + g[(P_J_SPONG + 1) * L + l]
-        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + l]
+                g[a + (8 * i + j) * L] = g[ic0 + (6 * (3 + i) + 3 + j) * L + ln]
+                g[a + (8 * (3 + i) + j) * L] = g[ic0 + (6 * i + 3 + j) * L + ln]
+                g[a + (8 * (3 + i) + 3 + j) * L] = g[ic0 + (6 * i + j) * L + ln]
+        zero = g[_ZERO + ln]
+        g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
+        g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
+        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + ln]
 
 
 @jit
 def _derivative(g: np.ndarray) -> None:
     """zeta_dot from the solve, the kinematics and the hysteresis and VIV rates into XD."""
     x, xd, rr = _W_XT, _W_XD, _W_RR
-    for l in range(L):
-        g[rr + 8 * L + l] = g[rr + 8 * L + l] / g[_M88 + l]
-        g[rr + 9 * L + l] = g[rr + 9 * L + l] / g[_M99 + l]
+    for ln in range(L):
+        g[rr + 8 * L + ln] = g[rr + 8 * L + ln] / g[_M88 + ln]
+        g[rr + 9 * L + ln] = g[rr + 9 * L + ln] / g[_M99 + ln]
         for a in range(10):
-            g[xd + (X_NU + a) * L + l] = g[rr + a * L + l]
-        qw, qx, qy, qz = (g[x + X_QUAT * L + l], g[x + (X_QUAT + 1) * L + l],
-                          g[x + (X_QUAT + 2) * L + l], g[x + (X_QUAT + 3) * L + l])
+            g[xd + (X_NU + a) * L + ln] = g[rr + a * L + ln]
+        qw, qx, qy, qz = (g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln],
+                          g[x + (X_QUAT + 2) * L + ln], g[x + (X_QUAT + 3) * L + ln])
         R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(qw, qx, qy, qz)
-        vx, vy, vz, wx, wy, wz = _get6(g, x + X_NU * L, l)
-        g[xd + X_POS * L + l] = R00 * vx + R01 * vy + R02 * vz
-        g[xd + (X_POS + 1) * L + l] = R10 * vx + R11 * vy + R12 * vz
-        g[xd + (X_POS + 2) * L + l] = R20 * vx + R21 * vy + R22 * vz
-        g[xd + X_QUAT * L + l] = 0.5 * (-qx * wx - qy * wy - qz * wz)
-        g[xd + (X_QUAT + 1) * L + l] = 0.5 * (qw * wx + qy * wz - qz * wy)
-        g[xd + (X_QUAT + 2) * L + l] = 0.5 * (qw * wy + qz * wx - qx * wz)
-        g[xd + (X_QUAT + 3) * L + l] = 0.5 * (qw * wz + qx * wy - qy * wx)
+        vx, vy, vz, wx, wy, wz = _get6(g, x + X_NU * L, ln)
+        g[xd + X_POS * L + ln] = R00 * vx + R01 * vy + R02 * vz
+        g[xd + (X_POS + 1) * L + ln] = R10 * vx + R11 * vy + R12 * vz
+        g[xd + (X_POS + 2) * L + ln] = R20 * vx + R21 * vy + R22 * vz
+        g[xd + X_QUAT * L + ln] = 0.5 * (-qx * wx - qy * wy - qz * wz)
+        g[xd + (X_QUAT + 1) * L + ln] = 0.5 * (qw * wx + qy * wz - qz * wy)
+        g[xd + (X_QUAT + 2) * L + ln] = 0.5 * (qw * wy + qz * wx - qx * wz)
+        g[xd + (X_QUAT + 3) * L + ln] = 0.5 * (qw * wz + qx * wy - qy * wx)
         for k in range(2):
-            g[xd + (X_ALPHA + k) * L + l] = g[x + (X_ALPHA_DOT + k) * L + l]
-            g[xd + (X_BETA + k) * L + l] = g[x + (X_BETA_DOT + k) * L + l]
-            g[xd + (X_ZH + k) * L + l] = g[_ZD1 + k * L + l]
-        vcx, vcy, vcz = g[_VC + l], g[_VC + L + l], g[_VC + 2 * L + l]
-        g[xd + X_NU * L + l] -= wy * vcz - wz * vcy
-        g[xd + (X_NU + 1) * L + l] -= wz * vcx - wx * vcz
-        g[xd + (X_NU + 2) * L + l] -= wx * vcy - wy * vcx
+            g[xd + (X_ALPHA + k) * L + ln] = g[x + (X_ALPHA_DOT + k) * L + ln]
+            g[xd + (X_BETA + k) * L + ln] = g[x + (X_BETA_DOT + k) * L + ln]
+            g[xd + (X_ZH + k) * L + ln] = g[_ZD1 + k * L + ln]
+        vcx, vcy, vcz = g[_VC + ln], g[_VC + L + ln], g[_VC + 2 * L + ln]
+        g[xd + X_NU * L + ln] -= wy * vcz - wz * vcy
+        g[xd + (X_NU + 1) * L + ln] -= wz * vcx - wx * vcz
+        g[xd + (X_NU + 2) * L + ln] -= wx * vcy - wy * vcx
         for k in range(3):
-            g[xd + (X_PHASE + k) * L + l] = g[_RATE + k * L + l]
+            g[xd + (X_PHASE + k) * L + ln] = g[_RATE + k * L + ln]
 
 
 @jit
@@ -514,21 +512,21 @@ def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
     A constant current (the input row's rates are zero) and the 'standard' VIV formula, so
     time does not enter. False if the mass matrix of a lane is not positive definite.
     """
-    for l in range(L):
-        g[_ZERO + l] = 0.0
+    for ln in range(L):
+        g[_ZERO + ln] = 0.0
     _transcendentals(g, iw)
     _forward(g)
     if iw[I_HYDRO] == 1:
         _hydrodynamics(g, iw)
     else:
-        for l in range(L):
-            g[_RATE + l] = g[_RATE + L + l] = g[_RATE + 2 * L + l] = 0.0
+        for ln in range(L):
+            g[_RATE + ln] = g[_RATE + L + ln] = g[_RATE + 2 * L + ln] = 0.0
     _backward(g, iw)
     _mass_matrix(g)
     solve8_lanes(g, _W_A, _W_RR, _PIV, L)
     ok = True
-    for l in range(L):
-        ok = ok and g[_PIV + l] > 0.0
+    for ln in range(L):
+        ok = ok and g[_PIV + ln] > 0.0
     if not ok:
         return False
     _derivative(g)
@@ -556,23 +554,23 @@ def rk4_lanes(g: np.ndarray, iw: np.ndarray, x0: np.ndarray, us: np.ndarray,
     g: (N_LANE_GROUP,) the group's array (its parameters from :func:`lane_params`, then its
     work); iw: the members' common switches. x0, out: (B, NX) the batch's states before and
     after; us: (B, m, NU_INPUT) its input rows, step k row min(k, m - 1), whose current rates
-    must be zero. Lane l steps system members[l], and is written to ``out`` if active[l] is
+    must be zero. Lane ln steps system members[ln], and is written to ``out`` if active[ln] is
     not 0 (an inactive lane repeats another member's data, and is discarded). Returns False,
     with ``out`` not written, if a lane's state left the finite range or its mass matrix was
     not positive definite.
     """
-    for l in range(L):
-        b = members[l]
+    for ln in range(L):
+        b = members[ln]
         for k in range(NX):
-            g[_W_X + k * L + l] = x0[b, k]
+            g[_W_X + k * L + ln] = x0[b, k]
     last = us.shape[1] - 1
     two_pi = 2.0 * math.pi
     for step in range(n):
         iu = min(step, last)
-        for l in range(L):
-            b = members[l]
+        for ln in range(L):
+            b = members[ln]
             for k in range(NU_INPUT):
-                g[_W_U + k * L + l] = us[b, iu, k]
+                g[_W_U + k * L + ln] = us[b, iu, k]
         for stage in range(4):
             _stage_state(g, dt if stage == 3 else 0.5 * dt, stage - 1)
             if not rhs_lanes(g, iw):
@@ -585,25 +583,25 @@ def rk4_lanes(g: np.ndarray, iw: np.ndarray, x0: np.ndarray, us: np.ndarray,
             g[_W_X + i] += dt / 6.0 * (g[k0 + i] + 2.0 * g[k1 + i] + 2.0 * g[k2 + i]
                                        + g[k3 + i])
         bad = False
-        for l in range(L):
-            qo = _W_X + X_QUAT * L + l
+        for ln in range(L):
+            qo = _W_X + X_QUAT * L + ln
             qn = math.sqrt(g[qo] ** 2 + g[qo + L] ** 2 + g[qo + 2 * L] ** 2
                            + g[qo + 3 * L] ** 2)
             for k in range(4):
                 g[qo + k * L] = g[qo + k * L] / qn if qn > 0.0 else g[qo + k * L]
             for k in range(3):
-                v = g[_W_X + (X_PHASE + k) * L + l]
-                g[_W_X + (X_PHASE + k) * L + l] = (v - two_pi * math.floor(v / two_pi)
-                                                   if abs(v) > PHASE_WRAP else v)
+                v = g[_W_X + (X_PHASE + k) * L + ln]
+                g[_W_X + (X_PHASE + k) * L + ln] = (v - two_pi * math.floor(v / two_pi)
+                                                    if abs(v) > PHASE_WRAP else v)
             for k in range(NX):
-                bad = bad or not abs(g[_W_X + k * L + l]) < STATE_LIMIT
+                bad = bad or not abs(g[_W_X + k * L + ln]) < STATE_LIMIT
         if bad:
             return False
-    for l in range(L):
-        if active[l] != 0:
-            b = members[l]
+    for ln in range(L):
+        if active[ln] != 0:
+            b = members[ln]
             for k in range(NX):
-                out[b, k] = g[_W_X + k * L + l]
+                out[b, k] = g[_W_X + k * L + ln]
     return True
 
 

@@ -138,94 +138,95 @@ def solve8(A: np.ndarray, b: np.ndarray) -> bool:
 def solve8_lanes(w: np.ndarray, a: int, b: int, piv: int, L: int) -> None:
     """Solve A y = b in place for each of L lanes of w (8x8, :func:`solve8`).
 
-    A[i, j] of lane l is w[a + (8 i + j) L + l] (lower triangle read, left unchanged),
-    b[i] is w[b + i L + l]; w[piv + l] gets the lane's smallest pivot d_j (the system
-    is positive definite if it is > 0). Meant to be inlined with constant offsets.
+    A[i, j] of lane ln is w[a + (8 i + j) L + ln] (the lower triangle is read, left
+    unchanged); b[i] is w[b + i L + ln]; w[piv + ln] gets the lane's smallest pivot d_j
+    (the system is positive definite if it is > 0). Meant to be inlined with constant
+    offsets.
     """
-    for l in range(L):
-        d0 = w[a + 0 * L + l]
+    for ln in range(L):
+        d0 = w[a + 0 * L + ln]
         i0 = 1.0 / d0
-        w10 = w[a + 8 * L + l]
+        w10 = w[a + 8 * L + ln]
         l10 = w10 * i0
-        w20 = w[a + 16 * L + l]
+        w20 = w[a + 16 * L + ln]
         l20 = w20 * i0
-        w30 = w[a + 24 * L + l]
+        w30 = w[a + 24 * L + ln]
         l30 = w30 * i0
-        w40 = w[a + 32 * L + l]
+        w40 = w[a + 32 * L + ln]
         l40 = w40 * i0
-        w50 = w[a + 40 * L + l]
+        w50 = w[a + 40 * L + ln]
         l50 = w50 * i0
-        w60 = w[a + 48 * L + l]
+        w60 = w[a + 48 * L + ln]
         l60 = w60 * i0
-        w70 = w[a + 56 * L + l]
+        w70 = w[a + 56 * L + ln]
         l70 = w70 * i0
-        d1 = w[a + 9 * L + l] - l10 * w10
+        d1 = w[a + 9 * L + ln] - l10 * w10
         i1 = 1.0 / d1
-        w21 = w[a + 17 * L + l] - l20 * w10
+        w21 = w[a + 17 * L + ln] - l20 * w10
         l21 = w21 * i1
-        w31 = w[a + 25 * L + l] - l30 * w10
+        w31 = w[a + 25 * L + ln] - l30 * w10
         l31 = w31 * i1
-        w41 = w[a + 33 * L + l] - l40 * w10
+        w41 = w[a + 33 * L + ln] - l40 * w10
         l41 = w41 * i1
-        w51 = w[a + 41 * L + l] - l50 * w10
+        w51 = w[a + 41 * L + ln] - l50 * w10
         l51 = w51 * i1
-        w61 = w[a + 49 * L + l] - l60 * w10
+        w61 = w[a + 49 * L + ln] - l60 * w10
         l61 = w61 * i1
-        w71 = w[a + 57 * L + l] - l70 * w10
+        w71 = w[a + 57 * L + ln] - l70 * w10
         l71 = w71 * i1
-        d2 = w[a + 18 * L + l] - l20 * w20 - l21 * w21
+        d2 = w[a + 18 * L + ln] - l20 * w20 - l21 * w21
         i2 = 1.0 / d2
-        w32 = w[a + 26 * L + l] - l30 * w20 - l31 * w21
+        w32 = w[a + 26 * L + ln] - l30 * w20 - l31 * w21
         l32 = w32 * i2
-        w42 = w[a + 34 * L + l] - l40 * w20 - l41 * w21
+        w42 = w[a + 34 * L + ln] - l40 * w20 - l41 * w21
         l42 = w42 * i2
-        w52 = w[a + 42 * L + l] - l50 * w20 - l51 * w21
+        w52 = w[a + 42 * L + ln] - l50 * w20 - l51 * w21
         l52 = w52 * i2
-        w62 = w[a + 50 * L + l] - l60 * w20 - l61 * w21
+        w62 = w[a + 50 * L + ln] - l60 * w20 - l61 * w21
         l62 = w62 * i2
-        w72 = w[a + 58 * L + l] - l70 * w20 - l71 * w21
+        w72 = w[a + 58 * L + ln] - l70 * w20 - l71 * w21
         l72 = w72 * i2
-        d3 = w[a + 27 * L + l] - l30 * w30 - l31 * w31 - l32 * w32
+        d3 = w[a + 27 * L + ln] - l30 * w30 - l31 * w31 - l32 * w32
         i3 = 1.0 / d3
-        w43 = w[a + 35 * L + l] - l40 * w30 - l41 * w31 - l42 * w32
+        w43 = w[a + 35 * L + ln] - l40 * w30 - l41 * w31 - l42 * w32
         l43 = w43 * i3
-        w53 = w[a + 43 * L + l] - l50 * w30 - l51 * w31 - l52 * w32
+        w53 = w[a + 43 * L + ln] - l50 * w30 - l51 * w31 - l52 * w32
         l53 = w53 * i3
-        w63 = w[a + 51 * L + l] - l60 * w30 - l61 * w31 - l62 * w32
+        w63 = w[a + 51 * L + ln] - l60 * w30 - l61 * w31 - l62 * w32
         l63 = w63 * i3
-        w73 = w[a + 59 * L + l] - l70 * w30 - l71 * w31 - l72 * w32
+        w73 = w[a + 59 * L + ln] - l70 * w30 - l71 * w31 - l72 * w32
         l73 = w73 * i3
-        d4 = w[a + 36 * L + l] - l40 * w40 - l41 * w41 - l42 * w42 - l43 * w43
+        d4 = w[a + 36 * L + ln] - l40 * w40 - l41 * w41 - l42 * w42 - l43 * w43
         i4 = 1.0 / d4
-        w54 = w[a + 44 * L + l] - l50 * w40 - l51 * w41 - l52 * w42 - l53 * w43
+        w54 = w[a + 44 * L + ln] - l50 * w40 - l51 * w41 - l52 * w42 - l53 * w43
         l54 = w54 * i4
-        w64 = w[a + 52 * L + l] - l60 * w40 - l61 * w41 - l62 * w42 - l63 * w43
+        w64 = w[a + 52 * L + ln] - l60 * w40 - l61 * w41 - l62 * w42 - l63 * w43
         l64 = w64 * i4
-        w74 = w[a + 60 * L + l] - l70 * w40 - l71 * w41 - l72 * w42 - l73 * w43
+        w74 = w[a + 60 * L + ln] - l70 * w40 - l71 * w41 - l72 * w42 - l73 * w43
         l74 = w74 * i4
-        d5 = w[a + 45 * L + l] - l50 * w50 - l51 * w51 - l52 * w52 - l53 * w53 - l54 * w54
+        d5 = w[a + 45 * L + ln] - l50 * w50 - l51 * w51 - l52 * w52 - l53 * w53 - l54 * w54
         i5 = 1.0 / d5
-        w65 = w[a + 53 * L + l] - l60 * w50 - l61 * w51 - l62 * w52 - l63 * w53 - l64 * w54
+        w65 = w[a + 53 * L + ln] - l60 * w50 - l61 * w51 - l62 * w52 - l63 * w53 - l64 * w54
         l65 = w65 * i5
-        w75 = w[a + 61 * L + l] - l70 * w50 - l71 * w51 - l72 * w52 - l73 * w53 - l74 * w54
+        w75 = w[a + 61 * L + ln] - l70 * w50 - l71 * w51 - l72 * w52 - l73 * w53 - l74 * w54
         l75 = w75 * i5
-        d6 = (w[a + 54 * L + l] - l60 * w60 - l61 * w61 - l62 * w62 - l63 * w63 - l64 * w64
+        d6 = (w[a + 54 * L + ln] - l60 * w60 - l61 * w61 - l62 * w62 - l63 * w63 - l64 * w64
               - l65 * w65)
         i6 = 1.0 / d6
-        w76 = (w[a + 62 * L + l] - l70 * w60 - l71 * w61 - l72 * w62 - l73 * w63 - l74 * w64
+        w76 = (w[a + 62 * L + ln] - l70 * w60 - l71 * w61 - l72 * w62 - l73 * w63 - l74 * w64
                - l75 * w65)
         l76 = w76 * i6
-        d7 = (w[a + 63 * L + l] - l70 * w70 - l71 * w71 - l72 * w72 - l73 * w73 - l74 * w74
+        d7 = (w[a + 63 * L + ln] - l70 * w70 - l71 * w71 - l72 * w72 - l73 * w73 - l74 * w74
               - l75 * w75 - l76 * w76)
         i7 = 1.0 / d7
-        y0 = w[b + 0 * L + l]
-        y1 = w[b + 1 * L + l] - l10 * y0
-        y2 = w[b + 2 * L + l] - l20 * y0 - l21 * y1
-        y3 = w[b + 3 * L + l] - l30 * y0 - l31 * y1 - l32 * y2
-        y4 = w[b + 4 * L + l] - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3
-        y5 = w[b + 5 * L + l] - l50 * y0 - l51 * y1 - l52 * y2 - l53 * y3 - l54 * y4
-        y6 = w[b + 6 * L + l] - l60 * y0 - l61 * y1 - l62 * y2 - l63 * y3 - l64 * y4 - l65 * y5
-        y7 = (w[b + 7 * L + l] - l70 * y0 - l71 * y1 - l72 * y2 - l73 * y3 - l74 * y4 - l75 * y5
+        y0 = w[b + 0 * L + ln]
+        y1 = w[b + 1 * L + ln] - l10 * y0
+        y2 = w[b + 2 * L + ln] - l20 * y0 - l21 * y1
+        y3 = w[b + 3 * L + ln] - l30 * y0 - l31 * y1 - l32 * y2
+        y4 = w[b + 4 * L + ln] - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3
+        y5 = w[b + 5 * L + ln] - l50 * y0 - l51 * y1 - l52 * y2 - l53 * y3 - l54 * y4
+        y6 = w[b + 6 * L + ln] - l60 * y0 - l61 * y1 - l62 * y2 - l63 * y3 - l64 * y4 - l65 * y5
+        y7 = (w[b + 7 * L + ln] - l70 * y0 - l71 * y1 - l72 * y2 - l73 * y3 - l74 * y4 - l75 * y5
               - l76 * y6)
         x7 = y7 * i7
         x6 = y6 * i6 - l76 * x7
@@ -235,12 +236,12 @@ def solve8_lanes(w: np.ndarray, a: int, b: int, piv: int, L: int) -> None:
         x2 = y2 * i2 - l32 * x3 - l42 * x4 - l52 * x5 - l62 * x6 - l72 * x7
         x1 = y1 * i1 - l21 * x2 - l31 * x3 - l41 * x4 - l51 * x5 - l61 * x6 - l71 * x7
         x0 = y0 * i0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4 - l50 * x5 - l60 * x6 - l70 * x7
-        w[b + 0 * L + l] = x0
-        w[b + 1 * L + l] = x1
-        w[b + 2 * L + l] = x2
-        w[b + 3 * L + l] = x3
-        w[b + 4 * L + l] = x4
-        w[b + 5 * L + l] = x5
-        w[b + 6 * L + l] = x6
-        w[b + 7 * L + l] = x7
-        w[piv + l] = min(min(min(min(min(min(min(d0, d1), d2), d3), d4), d5), d6), d7)
+        w[b + 0 * L + ln] = x0
+        w[b + 1 * L + ln] = x1
+        w[b + 2 * L + ln] = x2
+        w[b + 3 * L + ln] = x3
+        w[b + 4 * L + ln] = x4
+        w[b + 5 * L + ln] = x5
+        w[b + 6 * L + ln] = x6
+        w[b + 7 * L + ln] = x7
+        w[piv + ln] = min(min(min(min(min(min(min(d0, d1), d2), d3), d4), d5), d6), d7)
