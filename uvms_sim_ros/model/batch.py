@@ -4,21 +4,27 @@
 
 Each of the B systems has its own parameter set (its own :class:`KernelArgs`), its own state
 and its own input rows; all advance together by the same number of RK4 steps of the same
-``dt``. The compiled loop :func:`rk4_batch` calls the one stepper of the model,
-``kernels.rk4_n``, once per system: the equations exist once (docs/MODEL.md §9), and a system
-stepped in a batch gives bit for bit the state that ``UVMSModel.step_n`` gives it alone.
+``dt``. Two steppers share the work (docs/MODEL.md §9, 'The batch'):
+
+* the lane kernel (:mod:`uvms_sim_ros.model.lanes`) steps groups of LANES systems of one
+  configuration together, one per SIMD lane, for the configurations it takes (flexible
+  joints, coupling full, Spong rotors, a constant current: the default preset). Its states
+  are rk4_n's to rounding, and bit for bit the same whatever the other systems, the threads
+  or a diverging neighbour (a system that fails leaves its group; its neighbours stay);
+* ``kernels.rk4_n``, the model's one stepper, steps the others one at a time: bit for bit
+  the states ``UVMSModel.step_n`` gives them alone. So does a lane-group member for a call
+  whose rows carry a current rate.
 
 How the cores are used: the calling thread and the worker threads of a
 :class:`~uvms_sim_ros.model.crew.Crew` each run :func:`rk4_batch` with the GIL released
-(every kernel is compiled ``nogil``), claiming chunks of CHUNK systems from one atomic
-counter until none is left. Between calls the workers spin on an atomic for about half a
-millisecond before they sleep, so that back-to-back calls (a sweep, a controller in the
-loop) pay no thread wake-up, which on a virtual machine cost some 50 µs per call; and
-whichever thread is free takes the next chunk. Not numba's ``parallel=True``: its default
-threading layer on a machine without TBB or OpenMP (workqueue) aborts when two threads
-launch parallel kernels at once, which a Dask worker's threads or a node's executor may do;
-a parallel region would also compile ``rk4_n`` a second time inside it. Threads need no
-threading layer and call the same compiled stepper the single model calls.
+(every kernel is compiled ``nogil``), claiming work items (a lane group, or CHUNK systems for
+rk4_n) from one atomic counter until none is left. Between calls the workers spin on an
+atomic for about half a millisecond before they sleep, so that back-to-back calls (a sweep,
+a controller in the loop) pay no thread wake-up, which on a virtual machine cost some 50 µs
+per call; and whichever thread is free takes the next item. Not numba's ``parallel=True``:
+its default threading layer on a machine without TBB or OpenMP (workqueue) aborts when two
+threads launch parallel kernels at once, which a Dask worker's threads or a node's executor
+may do. Threads need no threading layer.
 
 Shapes that differ between parameter sets: ``pf``, ``iw``, ``inert``, ``jr`` and ``hsl`` have
 the same shape for every preset and joint model (rigid, torsional, hysteretic); ``hs`` has 2
