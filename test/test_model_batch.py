@@ -28,8 +28,8 @@ MIXED = (
 )
 
 
-#: which of MIXED the lane kernel steps (flexible joints, coupling full, Spong rotors)
-MIXED_IN_LANES = [True, False, True, False, False, False, False, False]
+#: which of MIXED the lane kernel steps (flexible joints, a floating base, Spong rotors)
+MIXED_IN_LANES = [True, False, True, True, True, True, True, False]
 
 
 def _params():

@@ -26,14 +26,17 @@ TAKEN = (
     {'bw_variant': 'paper_abs'},
     {'vehicle_buoyancy': 'geometric', 'link_buoyancy': 'geometric',
      'hull_added_mass_coriolis': False},
+    {'coupling': 'none'},
+    {'coupling': 'km'},
+    {'coupling': 'km', 'joint': 'torsional', 'friction': False},
+    {'coupling': 'none', 'hydrodynamics': False},
 )
 #: configurations it leaves to rk4_n
 LEFT = (
     {'joint': 'rigid'},
     {'rotor': 'full'},
-    {'coupling': 'none'},
-    {'coupling': 'km'},
     {'coupling': 'fixed_base'},
+    {'coupling': 'none', 'rotor': 'full'},
     {'viv_formula': 'paper'},
     {'current_profile': 'profile.yaml'},
 )

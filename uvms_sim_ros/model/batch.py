@@ -262,7 +262,7 @@ def lane_groups(models: Sequence[UVMSModel]) -> tuple[np.ndarray, np.ndarray, np
     for b, m in enumerate(models):
         iw = m.kp.iw
         if (m.current.constant and lanes.lanes_supported(iw)
-                and m.kp.hs.shape[0] == lanes.HULL_ROWS):
+                and m.kp.hs.shape[0] <= lanes.HULL_ROWS):
             classes.setdefault(tuple(int(v) for v in iw), []).append(b)
         else:
             singles.append(b)

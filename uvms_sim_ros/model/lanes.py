@@ -60,7 +60,9 @@ from uvms_sim_ros.model.kernel_layout import (
     I_VIV_PAPER,
     IA,
     IB,
+    KM,
     N_PF,
+    NONE,
     P_C_ALPHA,
     P_C_BETA,
     P_C_D,
@@ -69,12 +71,15 @@ from uvms_sim_ros.model.kernel_layout import (
     P_D_LINK,
     P_D_V,
     P_HULL_DAMPING,
+    P_ALPHA1_0,
     P_J_SPONG,
+    P_K_M,
     P_L_LINK,
     P_L_V,
     P_N,
     P_RHO,
     P_ST,
+    P_THETA_0,
     RIGID,
 )
 from uvms_sim_ros.model.layout import (
@@ -102,8 +107,9 @@ __all__ = ['HULL_ROWS', 'LANES', 'N_LANE_GROUP', 'N_LANE_PARAMS', 'ROUNDING_TOL'
 #: offset from one of two arrays and LLVM needs no run-time alias checks to vectorize
 LANES = 8
 L = LANES
-#: hydrostatic point rows of the hull with coupling 'full' (weight and buoyancy)
-HULL_ROWS = 2
+#: hydrostatic point rows of the hull: 6 with coupling 'none' or 'km' (the frozen payload's
+#: points), 2 with 'full' (weight and buoyancy; the other 4 rows are zero forces)
+HULL_ROWS = 6
 #: the lane kernel's states against rk4_n's, relative to the state's size, after a few
 #: hundred steps (tests and the batch benchmark check it): the lanes' arithmetic is rk4_n's,
 #: but LLVM fuses multiply-adds into FMAs otherwise in vector code, so the last bits differ
@@ -119,8 +125,8 @@ inline = njit(cache=True, fastmath=FASTMATH, error_model='numpy', nogil=True, in
 #: the shared helpers, compiled again from their one source to be inlined here
 add, sub, xf, cross_force, joint_child = (inline(f.py_func) for f in (
     spatial.add, spatial.sub, spatial.xf, spatial.cross_force, spatial.joint_child))
-rot3, skew_left, skew_right, rot9 = (inline(f.py_func) for f in (
-    spatial.rot3, spatial.skew_left, spatial.skew_right, rotations.rot9))
+rot3, skew_left, skew_right, rot9, euler_zyx = (inline(f.py_func) for f in (
+    spatial.rot3, spatial.skew_left, spatial.skew_right, rotations.rot9, rotations.euler_zyx))
 cylinder_law = inline(forces.cylinder_law.py_func)
 solve8_lanes = inline(solve8_generated.solve8_lanes.py_func)
 
@@ -138,10 +144,10 @@ N_LANE_PARAMS = _Q_HSL + 16 * L
 # ---- the work array w of a lane group (offsets; row r of a region is at offset + r L) --------
 # scratch rows of one right-hand side
 (_C1, _S1, _C2, _S2, _COS0, _COS1, _COS2, _TAU1, _TAU2, _ZD1, _ZD2, _SIG1, _SIG2, _LEV1, _LEV2,
- _VC, _RATE, _V0, _V1, _V2, _F0, _F1, _F2, _M88, _M99, _ZERO, _PIV) = (
+ _VC, _RATE, _V0, _V1, _V2, _F0, _F1, _F2, _M88, _M99, _ZERO, _PIV, _CPHI, _SPHI, _THETA) = (
     N_LANE_PARAMS + r * L for r in (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 18,
-                                    21, 27, 33, 39, 45, 51, 57, 58, 59, 60))
-_W_A = N_LANE_PARAMS + 61 * L  # lower triangle of M[:8, :8], row major (8, 8)
+                                    21, 27, 33, 39, 45, 51, 57, 58, 59, 60, 61, 62, 63))
+_W_A = N_LANE_PARAMS + 64 * L  # lower triangle of M[:8, :8], row major (8, 8)
 _W_IC = _W_A + 64 * L       # composite inertias (2, 6, 6): [0] the whole arm on the hull
 _W_RR = _W_IC + 72 * L      # right side Q - C, then the solution (10)
 _W_XT = _W_RR + 10 * L      # the stage state (NX)
@@ -169,10 +175,11 @@ def lane_params(kps: list, q: np.ndarray) -> None:
 def lanes_supported(iw: np.ndarray) -> bool:
     """Tell whether switches ``iw`` are a configuration :func:`rk4_lanes` steps (module doc).
 
-    Coupling 'full' with Spong rotors and flexible joints (the identity reduction, an 8 x 8
-    system), no depth profile and the 'standard' VIV formula.
+    Coupling 'full', 'none' or 'km' with Spong rotors and flexible joints (the identity
+    reduction, an 8 x 8 system), no depth profile and the 'standard' VIV formula.
     """
-    return (iw[I_COUPLING] == FULL and iw[I_ROTOR_FULL] == 0 and iw[I_E_IDENTITY] == 1
+    return ((iw[I_COUPLING] == FULL or iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM)
+            and iw[I_ROTOR_FULL] == 0 and iw[I_E_IDENTITY] == 1
             and iw[I_JOINT] != RIGID and iw[I_PROFILE_N] == 0 and iw[I_VIV_PAPER] == 0)
 
 
@@ -285,8 +292,14 @@ def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
     viv_hull = hydro and iw[I_VIV_HULL] == 1
     viv_links = hydro and iw[I_VIV_LINKS] == 1
     friction = iw[I_FRICTION] == 1
+    km = iw[I_COUPLING] == KM
     x = _W_XT
     for ln in range(L):
+        if km:  # rhs_into's k_m coupling: roll and pitch of the hull
+            R = rot9(g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln],
+                     g[x + (X_QUAT + 2) * L + ln], g[x + (X_QUAT + 3) * L + ln])
+            phi, theta, _ = euler_zyx(0.0, 0.0, R[6], R[7], R[8])
+            g[_CPHI + ln], g[_SPHI + ln], g[_THETA + ln] = math.cos(phi), math.sin(phi), theta
         a1, a2 = g[x + X_ALPHA * L + ln], g[x + (X_ALPHA + 1) * L + ln]
         g[_C1 + ln], g[_S1 + ln] = math.cos(a1), math.sin(a1)
         g[_C2 + ln], g[_S2 + ln] = math.cos(a2), math.sin(a2)
@@ -311,8 +324,12 @@ def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
 
 
 @jit
-def _forward(g: np.ndarray) -> None:
-    """Attitude, current, twists, inertial biases, thrust and hydrostatics (rhs_into's start)."""
+def _forward(g: np.ndarray, decoupled: bool) -> None:
+    """Attitude, current, twists, inertial biases, thrust and hydrostatics (rhs_into's start).
+
+    decoupled (coupling 'none' or 'km'): the arm moves as on a fixed base, sees no current
+    and has gravity along the hull's k (docs/MODEL.md §5.5, §6).
+    """
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     x, u = _W_XT, _W_U
     for ln in range(L):
@@ -331,9 +348,11 @@ def _forward(g: np.ndarray) -> None:
         c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
         r1 = _r(g, 1, ln)
         r2 = _r(g, 2, ln)
-        V1, A1 = joint_child(c1, s1, r1, V0, zero, g[x + X_ALPHA_DOT * L + ln])
+        Vb = zero if decoupled else V0
+        V1, A1 = joint_child(c1, s1, r1, Vb, zero, g[x + X_ALPHA_DOT * L + ln])
         V2, A2 = joint_child(c2, s2, r2, V1, A1, g[x + (X_ALPHA_DOT + 1) * L + ln])
-        ux1, uy1, uz1 = c1 * ux0 - s1 * uz0, uy0, s1 * ux0 + c1 * uz0
+        ux0d, uy0d, uz0d = (0.0, 0.0, 1.0) if decoupled else (ux0, uy0, uz0)
+        ux1, uy1, uz1 = c1 * ux0d - s1 * uz0d, uy0d, s1 * ux0d + c1 * uz0d
         ux2, uy2, uz2 = c2 * ux1 - s2 * uz1, uy1, s2 * ux1 + c2 * uz1
         F0 = cross_force(V0, _mv(g, _inert(_IB, _HULL), ln, V0))
         F1 = add(_mv(g, _inert(_IA, _LINK1), ln, A1),
@@ -394,6 +413,8 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
     """Backward pass and the joint, motor and friction forces: the right side Q - C."""
     friction = iw[I_FRICTION] == 1
     gear_paper = iw[I_GEAR_PAPER] == 1
+    decoupled = iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM
+    km = iw[I_COUPLING] == KM
     x, u, rr = _W_XT, _W_U, _W_RR
     for ln in range(L):
         c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
@@ -403,7 +424,9 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
         C7 = F2[1]
         F1 = add(_get6(g, _F1, ln), xf(c2, s2, r2, F2))
         C6 = F1[1]
-        F0 = add(_get6(g, _F0, ln), xf(c1, s1, r1, F1))
+        F0 = _get6(g, _F0, ln)
+        if not decoupled:
+            F0 = add(F0, xf(c1, s1, r1, F1))
         N = g[P_N * L + ln]
         Q6 = Q7 = Q8 = Q9 = 0.0
         for n in range(2):
@@ -421,12 +444,20 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
             else:
                 Q7, Q9 = qa, qb
         zero = g[_ZERO + ln]  # rhs_into's Qq = Qr = C8 = C9 = 0.0, as values (not folded)
+        Qq = Qr = zero
+        if km:
+            k_m = g[P_K_M * L + ln]
+            eps = ((g[x + X_ALPHA * L + ln] - g[P_ALPHA1_0 * L + ln])
+                   - (g[_THETA + ln] - g[P_THETA_0 * L + ln]))
+            Qq = k_m * eps * g[_CPHI + ln]
+            Qr = -k_m * eps * g[_SPHI + ln]
+            Q6 -= k_m * eps
         g[rr + ln] = -F0[3]
         g[rr + L + ln] = -F0[4]
         g[rr + 2 * L + ln] = -F0[5]
         g[rr + 3 * L + ln] = -F0[0]
-        g[rr + 4 * L + ln] = zero - F0[1]
-        g[rr + 5 * L + ln] = zero - F0[2]
+        g[rr + 4 * L + ln] = Qq - F0[1]
+        g[rr + 5 * L + ln] = Qr - F0[2]
         g[rr + 6 * L + ln] = Q6 - C6
         g[rr + 7 * L + ln] = Q7 - C7
         g[rr + 8 * L + ln] = Q8 - zero
@@ -434,9 +465,16 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
 
 
 @jit
-def _mass_matrix(g: np.ndarray) -> None:
-    """Lower triangle of M[:8, :8] into the A region, M[8, 8] and M[9, 9] into scratch."""
+def _mass_matrix(g: np.ndarray, decoupled: bool) -> None:
+    """Lower triangle of M[:8, :8] into the A region, M[8, 8] and M[9, 9] into scratch.
+
+    decoupled: the hull block is the frozen-payload vehicle inertia inert[IA, HULL] and the
+    vehicle-arm blocks are zero (rhs_into).
+    """
     ic0, ic1 = _W_IC, _W_IC + 36 * L
+    if decoupled:
+        _mass_matrix_decoupled(g)
+        return
     for ln in range(L):
         c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
         r1 = _r(g, 1, ln)
@@ -466,6 +504,38 @@ def _mass_matrix(g: np.ndarray) -> None:
                 g[a + (8 * i + j) * L] = g[ic0 + (6 * (3 + i) + 3 + j) * L + ln]
                 g[a + (8 * (3 + i) + j) * L] = g[ic0 + (6 * i + 3 + j) * L + ln]
                 g[a + (8 * (3 + i) + 3 + j) * L] = g[ic0 + (6 * i + j) * L + ln]
+        zero = g[_ZERO + ln]
+        g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
+        g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
+        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + ln]
+
+
+@jit
+def _mass_matrix_decoupled(g: np.ndarray) -> None:
+    """:func:`_mass_matrix` with coupling 'none' or 'km'."""
+    ic1 = _W_IC + 36 * L
+    hull = _inert(_IA, _HULL)
+    for ln in range(L):
+        c2, s2 = g[_C2 + ln], g[_S2 + ln]
+        r2 = _r(g, 2, ln)
+        _add_child_inertia(c2, s2, r2, g, _inert(_IA, _LINK2), g, _inert(_IA, _LINK1), g, ic1,
+                           ln)
+        o = _inert(_IA, _LINK2) + ln
+        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
+             g[o + 31 * L])
+        a = _W_A + ln
+        g[a + 63 * L] = f[1]
+        col = xf(c2, s2, r2, f)
+        g[a + 62 * L] = col[1]
+        for k in range(6):
+            g[a + (56 + k) * L] = 0.0
+            g[a + (48 + k) * L] = 0.0
+        m66 = g[ic1 + 7 * L + ln]
+        for i in range(3):
+            for j in range(3):
+                g[a + (8 * i + j) * L] = g[hull + (6 * (3 + i) + 3 + j) * L + ln]
+                g[a + (8 * (3 + i) + j) * L] = g[hull + (6 * i + 3 + j) * L + ln]
+                g[a + (8 * (3 + i) + 3 + j) * L] = g[hull + (6 * i + j) * L + ln]
         zero = g[_ZERO + ln]
         g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
         g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
@@ -514,15 +584,16 @@ def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
     """
     for ln in range(L):
         g[_ZERO + ln] = 0.0
+    decoupled = iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM
     _transcendentals(g, iw)
-    _forward(g)
+    _forward(g, decoupled)
     if iw[I_HYDRO] == 1:
         _hydrodynamics(g, iw)
     else:
         for ln in range(L):
             g[_RATE + ln] = g[_RATE + L + ln] = g[_RATE + 2 * L + ln] = 0.0
     _backward(g, iw)
-    _mass_matrix(g)
+    _mass_matrix(g, decoupled)
     solve8_lanes(g, _W_A, _W_RR, _PIV, L)
     ok = True
     for ln in range(L):
