@@ -11,6 +11,7 @@ import pytest
 from test_ros_process import console_script, sim_env, start_sim, WAIT
 from uvms_sim_ros.bag.reader import open_bag
 from uvms_sim_ros.ros import node
+from uvms_sim_ros.ros.parameters import node_key_matches
 
 
 @pytest.mark.parametrize('content', [None, 'a: [\n'], ids=['missing', 'not YAML'])
@@ -74,3 +75,51 @@ def test_only_the_first_stop_signal_interrupts(capsys):
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
+
+
+def _run(tmp_path, *args, timeout=WAIT):
+    proc = subprocess.run([console_script('uvms_sim'), *args], env=sim_env(),
+                          capture_output=True, text=True, timeout=timeout,
+                          stdin=subprocess.DEVNULL)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize('args, hint', [
+    (['--bogus-arg'], 'unknown argument(s) --bogus-arg'),
+    (['--ros-args', '-p', 'sensor.imu.enabled:=true'], "did you mean 'sensors.imu.enabled'"),
+    (['--ros-args', '-p', 'k_l:=0.5'], "did you mean 'model.k_l'"),
+], ids=['not a ROS argument', 'group typo', 'group left out'])
+def test_a_misspelt_parameter_or_argument_is_one_line_and_exit_2(tmp_path, args, hint):
+    rc, text = _run(tmp_path, *args)
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    assert rc == 2, text
+    assert len(lines) == 1 and hint in lines[0] and 'Traceback' not in text, lines
+
+
+def test_a_params_file_group_typo_is_refused(tmp_path):
+    path = tmp_path / 'p.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    modle:\n      k_l: 0.5\n')
+    rc, text = _run(tmp_path, '--ros-args', '--params-file', str(path))
+    assert rc == 2 and "'modle.k_l' (did you mean 'model.k_l'?)" in text, text
+
+
+def test_foreign_parameters_and_sections_are_warned_about_and_the_node_runs(tmp_path):
+    path = tmp_path / 'p.yaml'
+    path.write_text('/uvms_simm:\n  ros__parameters:\n    model:\n      k_l: 0.5\n')
+    rc, text = _run(tmp_path, '--ros-args', '--params-file', str(path), '-p', 'foo:=1',
+                    '-p', 'node.duration:=0.2')
+    assert rc == 0, text
+    assert f'--params-file {path}: no section applies to this node (/uvms_sim)' in text
+    assert 'its sections: /uvms_simm' in text
+    assert "ignoring parameter(s) that uvms_sim does not have (meant for another node?): 'foo'" \
+        in text
+
+
+def test_params_file_sections_match_as_rcl_matches_them():
+    assert node_key_matches('/**', '/uvms/uvms_sim')
+    assert node_key_matches('uvms_sim', '/uvms_sim')
+    assert not node_key_matches('uvms_sim', '/uvms/uvms_sim')
+    assert node_key_matches('/**/uvms_sim', '/uvms_sim')
+    assert node_key_matches('/*/uvms_sim', '/uvms/uvms_sim')
+    assert not node_key_matches('/*/uvms_sim', '/a/b/uvms_sim')
+    assert not node_key_matches('/uvms_simm', '/uvms_sim')

@@ -49,8 +49,11 @@ from uvms_sim_ros.ros.parameters import (
     check_live_parameter,
     check_params_files,
     declare_all,
+    node_key_matches,
+    params_file_nodes,
     read_model_params,
     read_node_config,
+    undeclared_overrides,
 )
 from uvms_sim_ros.ros.sensor_parameters import declare_sensors, read_sensor_params
 from uvms_sim_ros.sim.commands import COMMAND_QUEUE_DEPTH, LIMIT_NAMES
@@ -80,7 +83,7 @@ end_effector/pose, /clock, ~/status and /diagnostics, and the 3D scene (robot_de
 when node.record_path is set. Runs until Ctrl-C, SIGTERM or node.duration.
 
 ROS arguments (after --ros-args):
-  -p node.real_time_factor:=0        set one parameter (model.* or node.*)
+  -p node.real_time_factor:=0        set one parameter (model.*, node.* or sensors.*)
   --params-file FILE                 a ROS 2 parameter file (template: the installed
                                      share/uvms_sim_ros/msg_configs/uvms_sim.params.yaml)
   -r __ns:=/uvms1                    run in a namespace (relative topics follow it)
@@ -128,6 +131,12 @@ class UVMSSimNode(Node):
     def _setup(self) -> None:
         declare_all(self, load_params(), load_node_defaults())
         declare_sensors(self, load_sensor_params())
+        typos, foreign = undeclared_overrides(self)
+        if typos:
+            raise ConfigError('unknown parameter(s) in the overrides: ' + ', '.join(typos))
+        if foreign:
+            self.get_logger().warning('ignoring parameter(s) that uvms_sim does not have (meant '
+                                      'for another node?): ' + ', '.join(foreign))
         self.params = read_model_params(self)
         self.cfg = cfg = read_node_config(self)
         self.sensors = read_sensor_params(self)
@@ -375,6 +384,19 @@ def _rcl_error_text(exc: BaseException) -> str:
     return ' '.join(text.replace('failed to initialize rcl: ', '').split())
 
 
+def _non_ros_args(argv: list[str]) -> list[str]:
+    """Return the arguments outside ``--ros-args ... [--]`` (uvms_sim takes none)."""
+    extra, inside = [], False
+    for arg in argv:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--' and inside:
+            inside = False
+        elif not inside:
+            extra.append(arg)
+    return extra
+
+
 def _already_stopping(signum: int, frame: Any) -> None:
     """Say that the node is stopping (any SIGINT or SIGTERM after the first); interrupt nothing."""
     print('uvms_sim: already stopping (finalizing the bag); please wait', file=sys.stderr)
@@ -406,6 +428,12 @@ def main(args: list[str] | None = None) -> int:
     # A thread that wants the GIL waits up to the switch interval (5 ms by default) for a
     # busy holder (the bag writer, a burst of callbacks) to let go: keep that short.
     sys.setswitchinterval(float(os.environ.get('UVMS_SIM_SWITCH_INTERVAL', '0.0005')))
+    extra = _non_ros_args(argv)
+    if extra:
+        print(f'uvms_sim: unknown argument(s) {" ".join(extra)}: ROS arguments go after '
+              "--ros-args, e.g. uvms_sim --ros-args -p node.demo:=default (see 'uvms_sim --help')",
+              file=sys.stderr)
+        return 2
     try:
         check_params_files(argv)
     except ConfigError as exc:
@@ -427,6 +455,13 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         rclpy.try_shutdown()
         return 0
+    fqn = node.get_fully_qualified_name()
+    for path, keys in params_file_nodes(argv):
+        if not any(node_key_matches(key, fqn) for key in keys):
+            node.get_logger().warning(
+                f'--params-file {path}: no section applies to this node ({fqn}); its sections: '
+                f'{", ".join(keys) or "none"} (a section applies by its fully qualified name, '
+                "or with wildcards such as '/**')")
     executor = _make_executor()
     executor.add_node(node)
     node.loop.process_wide_priority = True

@@ -17,6 +17,7 @@ changes nothing. The reference table of all of them: docs/PARAMETERS.md.
 from __future__ import annotations
 
 from collections.abc import Iterable
+import re
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
@@ -33,8 +34,9 @@ from uvms_sim_ros.model.params import PARAM_SCHEMA, SCHEMA_BY_NAME, UVMSParams
 from uvms_sim_ros.sim.config import NODE_SCHEMA, NODE_SCHEMA_BY_NAME, NodeConfig
 
 __all__ = ['MODEL_PREFIX', 'NODE_PREFIX', 'check_live_parameter', 'check_params_files',
-           'declare_all', 'declare_items', 'descriptor', 'read_model_params', 'read_node_config',
-           'spec_item', 'unknown_overrides']
+           'declare_all', 'declare_items', 'descriptor', 'node_key_matches', 'params_file_nodes',
+           'read_model_params', 'read_node_config', 'spec_item', 'undeclared_overrides',
+           'unknown_overrides']
 
 MODEL_PREFIX = 'model.'
 NODE_PREFIX = 'node.'
@@ -88,6 +90,40 @@ def unknown_overrides(node: Node, prefix: str, known: Iterable[str]) -> list[str
     overrides = getattr(node, '_parameter_overrides', {}) or {}
     return [f"'{n}'" + suggest(n, names) for n in overrides
             if n.startswith(prefix) and n not in names]
+
+
+#: the parameter groups of the node; an override whose first part is a near miss of one of
+#: them ('sensor.imu.enabled', 'modle.k_l') is a typo, not a parameter of another node
+GROUPS = ('model', 'node', 'sensors')
+
+
+def undeclared_overrides(node: Node) -> tuple[list[str], list[str]]:
+    """Return (typos, foreign): the overrides of ``node`` that name no declared parameter.
+
+    Call once every parameter is declared. A typo is a name whose first dotted part is a near
+    miss of one of :data:`GROUPS` ('sensor.imu.enabled'), or a declared parameter without its
+    group ('k_l' for 'model.k_l'); each comes with a "did you mean". The others (``foreign``)
+    may be meant for other nodes (a ``/**`` section of a params file that a launch shares).
+    ``qos_overrides.*`` belong to rclpy and are left out.
+    """
+    overrides = getattr(node, '_parameter_overrides', {}) or {}
+    declared = list(node._parameters)  # noqa: SLF001 - rclpy's table of declared parameters
+    typos: list[str] = []
+    foreign: list[str] = []
+    for name in overrides:
+        if node.has_parameter(name) or name.startswith('qos_overrides.'):
+            continue
+        head, dot, rest = name.partition('.')
+        close = suggest(head, GROUPS) if dot and head not in GROUPS else ''
+        if close:
+            typos.append(f"'{name}' (did you mean '{close.split(chr(39))[1]}.{rest}'?)")
+            continue
+        grouped = [d for d in declared if d.partition('.')[2] == name]
+        if not dot and grouped:
+            typos.append(f"'{name}' (did you mean '{grouped[0]}'?)")
+            continue
+        foreign.append(f"'{name}'")
+    return typos, foreign
 
 
 def declare_items(node: Node, items: Iterable[Item]) -> None:
@@ -175,6 +211,45 @@ def check_live_parameter(name: str, value: Any) -> str:
                 return f'{name} refused: {exc}'
             return ''
     return ''
+
+
+def params_file_nodes(argv: list[str]) -> list[tuple[str, list[str]]]:
+    """Return (file, node keys) of every ``--params-file FILE`` in ``argv``.
+
+    The node keys are the sections that hold ``ros__parameters``, nested namespaces joined
+    ('/uvms/uvms_sim'), as rcl reads them. Files are assumed readable YAML
+    (:func:`check_params_files` has checked them).
+    """
+    found = []
+    for i, arg in enumerate(argv[:-1]):
+        if arg == '--params-file':
+            keys: list[str] = []
+            _collect_node_keys(load_yaml(argv[i + 1]), '', keys)
+            found.append((argv[i + 1], keys))
+    return found
+
+
+def _collect_node_keys(data: Any, prefix: str, keys: list[str]) -> None:
+    if not isinstance(data, dict):
+        return
+    for key, value in data.items():
+        name = f'{prefix}/{str(key).strip("/")}' if prefix else str(key)
+        if isinstance(value, dict) and 'ros__parameters' in value:
+            keys.append(name)
+        else:
+            _collect_node_keys(value, name, keys)
+
+
+def node_key_matches(key: str, fqn: str) -> bool:
+    """Tell whether a params-file node key applies to the node of fully qualified name fqn.
+
+    rcl's rules: a key without a leading '/' is taken from the root; '*' matches one name
+    token, '**' any number of them.
+    """
+    if not key.startswith('/'):
+        key = '/' + key
+    pattern = re.escape(key).replace(r'/\*\*', '(/[^/]+)*').replace(r'\*', '[^/]*')
+    return re.fullmatch(pattern, fqn) is not None
 
 
 def check_params_files(argv: list[str]) -> None:
