@@ -98,6 +98,7 @@
       record_path: ''                 # bag directory; empty = no recording
       record_storage: mcap            # mcap | sqlite3
       demo: ''                        # '' / false = off, 'default' / true = built-in demo
+      start_paused: false             # start paused at t = 0 (~/pause false lets it run)
       duration: 0.0                   # s of simulation time, 0 = run until shut down
       thread_priority: 50             # SCHED_FIFO priority of the loop (0 = normal scheduling)
       pin_cpu: true                   # with SCHED_FIFO: all the node's threads on the loop's CPU

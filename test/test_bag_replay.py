@@ -195,6 +195,45 @@ def test_replay_into_live_node(tmp_path, ros_domain):
     assert resim.resimulate(got).max_scaled <= 1e-9        # and the new recording is exact
 
 
+def test_replay_resumes_a_paused_node_and_sends_nothing_late(tmp_path, ros_domain):
+    """node.start_paused + uvms_bag_replay --clock --start: every command on time."""
+    from uvms_sim_ros.ros.node import UVMSSimNode
+
+    out = tmp_path / 'replayed'
+    sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
+        Parameter('node.record_path', value=str(out)),
+        Parameter('node.duration', value=3.0),
+        Parameter('node.start_paused', value=True),
+        Parameter('node.current_ramp_time', value=0.0),
+        Parameter('node.real_time_factor', value=1.0)])
+    executor = SingleThreadedExecutor(context=ros_domain)
+    executor.add_node(sim)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    sim.start()
+    time.sleep(0.5)
+    assert sim.loop.sim_time == 0.0, 'paused at t = 0'
+    proc = subprocess.Popen([_script('uvms_bag_replay'), str(REFERENCE), '--clock', '--start'],
+                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, stdin=subprocess.DEVNULL)
+    try:
+        assert sim.loop.finished.wait(WAIT), 'node.duration not reached'
+        text, _ = proc.communicate(timeout=WAIT)
+        assert proc.returncode == 0, text
+        assert 'started /uvms/uvms_sim: running at t = 0.000000 s' in text, text
+        assert 'sent 183 commands, 0 late' in text and 'warning' not in text, text
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+        sim.stop()
+        executor.shutdown(timeout_sec=5.0)
+        spin.join(timeout=5.0)
+        sim.destroy_node()
+    tol = sum((['--tol', t] for t in REPLAY_TOL), [])
+    assert compare.main([str(REFERENCE), str(out), *tol]) == 0
+
+
 @pytest.mark.slow
 def test_node_hard_kill_bag_readable(tmp_path, ros_domain):
     """SIGKILL of a recording uvms_sim: the bag reads back to <= 1 s before the kill."""

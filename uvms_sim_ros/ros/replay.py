@@ -1,6 +1,6 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""``uvms_bag_replay BAG [--rate R] [--namespace NS] [--clock] [--topics ...]``.
+"""``uvms_bag_replay BAG [--rate R] [--namespace NS] [--clock] [--start] [--topics ...]``.
 
 Publishes the recorded command topics of a bag (``cmd/wrench``, ``cmd/motor_torque``,
 ``cmd/current``; the CDR bytes exactly as recorded) to a live simulator node, so that a
@@ -13,7 +13,10 @@ Timing:
 * ``--clock``: follow the live node's ``/clock`` instead and send each command as soon as
   the node's simulation time reaches the recorded time. Independent of the node's
   ``real_time_factor`` and of the start delay; commands then take effect at the same
-  control period as in the recording unless they arrive late (counted and reported).
+  control period as in the recording unless they arrive late (counted and reported; a node
+  already past recorded commands when the replay starts gets a warning);
+* ``--start``: for a node started with ``node.start_paused:=true``, send what was recorded
+  at t = 0, then resume it (its ``~/pause`` with data false), so that nothing is late.
 
 Before the first command the tool waits (``--wait``, default 10 s in all) until every command
 topic has a subscriber, then ``--settle`` s (default 0.5: samples sent right after discovery
@@ -73,6 +76,8 @@ class Replayer:
         self.commands = list(commands)
         self.sent = 0
         self.late = 0
+        #: index of the next command to send (run_clock and send_due go on from there)
+        self.next = 0
         self._clock_ns = -1
         self._clock_cv = threading.Condition()
         qos = QoSProfile(depth=10)
@@ -117,6 +122,15 @@ class Replayer:
         self.publishers[cmd.topic].publish(cmd.data)
         self.sent += 1
 
+    def send_due(self, t_ns: int) -> int:
+        """Send the commands recorded at or before ``t_ns`` not sent yet; return how many."""
+        count = 0
+        while self.next < len(self.commands) and self.commands[self.next].t_ns <= t_ns:
+            self._send(self.commands[self.next])
+            self.next += 1
+            count += 1
+        return count
+
     def run_wall(self, rate: float, stop: Callable[[], bool] = lambda: False) -> None:
         """Send with the recorded timing scaled by ``rate`` (see :func:`wall_schedule`)."""
         start = time.monotonic()
@@ -138,7 +152,7 @@ class Replayer:
         in :attr:`late`. Raises TimeoutError when /clock does not advance for
         ``clock_timeout`` wall seconds (node paused, diverged or gone).
         """
-        for cmd in self.commands:
+        for cmd in self.commands[self.next:]:
             with self._clock_cv:
                 last_change, seen = time.monotonic(), self._clock_ns
                 while self._clock_ns < cmd.t_ns and not stop():
@@ -154,6 +168,7 @@ class Replayer:
                 return
             self.late += int(late)
             self._send(cmd)
+            self.next += 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -177,6 +192,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--settle', type=float, default=0.5,
                         help='seconds to wait after discovery before the first command '
                              '(default 0.5)')
+    parser.add_argument('--start', action='store_true',
+                        help='resume a simulator started with node.start_paused:=true once the '
+                             'replay is ready (its ~/pause service with data false), so that '
+                             'no command arrives late')
+    parser.add_argument('--node', default='uvms_sim',
+                        help='name of the simulator node for --start (default uvms_sim)')
     parser.add_argument('--bag-namespace', default=None,
                         help='namespace the bag was recorded under (default: from the bag)')
     args, ros_args = parser.parse_known_args(argv)
@@ -193,6 +214,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     namespace = tp.normalize_namespace(args.namespace if args.namespace is not None else bag_ns)
     return _run(args, ros_args, commands, namespace)
+
+
+def _resume(node: Any, namespace: str, name: str, timeout: float) -> bool:
+    """Call ``<namespace>/<name>/pause`` with data false; print what went wrong if it fails."""
+    from std_srvs.srv import SetBool
+
+    service = f'{namespace.rstrip("/")}/{name}/pause'
+    client = node.create_client(SetBool, service)
+    if not client.wait_for_service(timeout_sec=timeout):
+        print(f'uvms_bag_replay: --start: no service {service} after {timeout:g} s (--node)',
+              file=sys.stderr)
+        return False
+    future = client.call_async(SetBool.Request(data=False))
+    deadline = time.monotonic() + timeout
+    while not future.done() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    if not future.done() or not future.result().success:
+        print(f'uvms_bag_replay: --start: {service} did not resume the node', file=sys.stderr)
+        return False
+    print(f'started {service[:-len("/pause")]}: {future.result().message}', flush=True)
+    return True
 
 
 def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessage],
@@ -220,6 +262,12 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
         time.sleep(args.settle)     # let DDS finish matching: early samples can be delayed
         print(f'ready: {len(replayer.publishers)} command topics matched under {namespace}; '
               'waiting for /clock', flush=True)
+        if args.start:
+            # the paused node is at t = 0: what was recorded there goes out before it runs
+            if replayer.send_due(0):
+                time.sleep(args.settle)
+            if not _resume(node, namespace, args.node, max(1.0, deadline - time.monotonic())):
+                return 1
         # a node's subscriptions exist before it spins (start-up, kernel compilation): only
         # its first /clock shows that it processes commands
         if not replayer.wait_for_clock(max(0.0, deadline - time.monotonic())):
@@ -229,6 +277,13 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
                 return 1
             print(f'uvms_bag_replay: warning: no /clock after {args.wait:g} s; replaying anyway',
                   file=sys.stderr)
+        behind = [c for c in commands[replayer.next:] if c.t_ns < replayer.clock_ns]
+        if args.clock and behind:
+            print(f'uvms_bag_replay: warning: the node is at t = {replayer.clock_ns * 1e-9:.3f} s, '
+                  f'past {len(behind)} of the recorded commands (the first at '
+                  f'{commands[0].t_ns * 1e-9:.3f} s): they go out now, late. Start the simulator '
+                  'with -p node.start_paused:=true and replay with --clock --start',
+                  file=sys.stderr, flush=True)
         print(f'replaying {len(commands)} commands ({span:.3f} s of bag time) to '
               f'{namespace} ' + ('following /clock' if args.clock else f'at rate {args.rate:g}'),
               flush=True)
@@ -244,6 +299,10 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
     except TimeoutError as exc:
         print(f'uvms_bag_replay: {exc}', file=sys.stderr)
         rc = 1
+    except Exception:  # noqa: BLE001 - RCLError when a signal shut the context down mid-call
+        if rclpy.ok():
+            raise
+        rc = 130
     finally:
         executor.shutdown(timeout_sec=2.0)
         spin.join(timeout=5.0)

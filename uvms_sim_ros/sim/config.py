@@ -61,6 +61,9 @@ NODE_SCHEMA: tuple[ParamSpec, ...] = (
                   "built-in demo command sequence driven from simulation time ('default': "
                   'surge, motor torques, current over 10 s); false or empty: off',
           choices=DEMO_CHOICES),
+    _node('start_paused', 'bool', '',
+          'start paused at t = 0 (the initial state published and recorded): ~/pause with '
+          'data false, or uvms_bag_replay --clock --start, lets it run; ~/step steps it'),
     _node('duration', 'float', 's',
           'stop the node cleanly at this simulation time; 0 runs until shut down',
           0.0, 1.0e9),
@@ -120,6 +123,7 @@ class NodeConfig:
     record_path: str
     record_storage: str
     demo: str
+    start_paused: bool
     duration: float
     thread_priority: int
     pin_cpu: bool

@@ -137,7 +137,7 @@ class SimulationLoop:
         self.demo = cfg.demo
         self.demo_active = bool(cfg.demo)
         # run state
-        self.paused = False
+        self.paused = cfg.start_paused
         self.diverged: DivergenceError | None = None
         self.finished = threading.Event()
         self.failed: Exception | None = None
