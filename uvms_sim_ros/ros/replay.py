@@ -279,7 +279,8 @@ def _run(args: argparse.Namespace, ros_args: list[str], commands: list[RawMessag
                   file=sys.stderr)
         behind = [c for c in commands[replayer.next:] if c.t_ns < replayer.clock_ns]
         if args.clock and behind:
-            print(f'uvms_bag_replay: warning: the node is at t = {replayer.clock_ns * 1e-9:.3f} s, '
+            now = replayer.clock_ns * 1e-9
+            print(f'uvms_bag_replay: warning: the node is at t = {now:.3f} s, '
                   f'past {len(behind)} of the recorded commands (the first at '
                   f'{commands[0].t_ns * 1e-9:.3f} s): they go out now, late. Start the simulator '
                   'with -p node.start_paused:=true and replay with --clock --start',
