@@ -167,4 +167,4 @@ say "done: $("$PY" --version 2>&1) in $VENV"
 say "  rclpy $("$PY" -m pip show ros-jazzy-rclpy 2>/dev/null | sed -n 's/^Version: //p')," \
   "uvms_sim_ros editable from $REPO"
 say "use it with: . $VENV/bin/activate && export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" \
-  "ROS_DOMAIN_ID=42 AMENT_PREFIX_PATH=$VENV"
+  "ROS_DOMAIN_ID=44 AMENT_PREFIX_PATH=$VENV (the tests use 42, the demo 43)"

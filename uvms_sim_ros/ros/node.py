@@ -153,8 +153,8 @@ class UVMSSimNode(Node):
         self._subscribed: set[str] = set()
         self._senders: dict[str, tuple[Any, Any]] = {}
         self._counts_due = 0.0
-        self.get_logger().info('compiling the model (first start only; later starts load the '
-                               'compiled kernels from the cache in about 1 s)...')
+        self.get_logger().info('loading the compiled model (the first start compiles it, '
+                               'which takes 20-45 s; later starts take about 1 s)...')
         self.loop = loop = SimulationLoop(UVMSModel(self.params), cfg, self._log,
                                           self._publish_outputs, None, self._publish_status)
         if cfg.publish_tf and not HAVE_TF2_MSGS:
