@@ -49,3 +49,23 @@ def test_run_info_not_yaml(tmp_path, capsys):
     assert '\n' not in message and 'run_info is not valid YAML at line 2' in message, message
     assert resim.main([str(bag), '--check']) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--set', 'm_vv=60'], ("--set 'm_vv=60': unknown model parameter 'm_vv'",
+                            "(did you mean 'm_v'?)")),
+    (['--set', 'm_v=abc'], ("--set: parameter 'm_v' = 'abc' kg: expected",)),
+], ids=['unknown name', 'bad value'])
+def test_a_bad_set_names_the_option_not_the_bag(capsys, args, words):
+    assert resim.main([str(REFERENCE), *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and 'run_info' not in err, err
+    for word in words:
+        assert word in err, err
+
+
+def test_a_negative_tolerance_is_refused(capsys):
+    with pytest.raises(SystemExit) as info:
+        resim.main([str(REFERENCE), '--tol', '-1', '--check'])
+    assert info.value.code == 2
+    assert '--tol -1.0: expected a number >= 0' in capsys.readouterr().err

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """uvms_sweep: planning, metrics, the resumable table, reproducibility, errors, executors."""
 
+import gc
 import os
 from pathlib import Path
 import signal
@@ -337,3 +338,14 @@ def test_checks_true_adds_every_check_of_the_scenario_as_columns(tmp_path):
     speed = columns.index('check3.terminal_speed.u_end[base]')
     u_end = [float(r.split(',')[speed]) for r in rows]
     assert u_end[1] > 1.5 * u_end[0] > 0.0, 'twice the force, faster after 2 s'
+
+
+def test_a_bad_duration_or_scheduler_host_is_one_line(tmp_path, capsys):
+    spec = _spec(tmp_path, RANDOM)
+    assert cli.main([str(spec), '--duration', '-1', '--out', str(tmp_path / 'o')]) == 2
+    assert capsys.readouterr().err.strip() == 'uvms_sweep: --duration -1.0: expected a number > 0 s'
+    assert cli.main([str(spec), '--scheduler', 'tcp://127.0.0.1:9', '--connect-timeout', '2',
+                     '--no-plot', '--out', str(tmp_path / 'o')]) == 2
+    gc.collect()  # a Client left half made would print its own traceback when collected
+    err = capsys.readouterr().err
+    assert 'cannot connect to a Dask scheduler there' in err and 'Traceback' not in err, err

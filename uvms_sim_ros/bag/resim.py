@@ -35,10 +35,12 @@ import numpy as np
 from uvms_sim_ros.bag.reader import BagData, open_bag, read_raw
 from uvms_sim_ros.bag.sensors import sensor_params_of, SensorComparison, SensorResim
 from uvms_sim_ros.bag.writer import BagRecorder
+from uvms_sim_ros.config.spec import suggest
 from uvms_sim_ros.errors import BagError, ConfigError, DivergenceError
 from uvms_sim_ros.model import load_params, PARAM_SCHEMA, UVMSModel, UVMSParams
 from uvms_sim_ros.model.drive import advance, HeldInput, ramped, widen_inputs
 from uvms_sim_ros.model.layout import INPUT_NAMES, NU_INPUT_LEGACY, U_MOTOR
+from uvms_sim_ros.model.params import SCHEMA_BY_NAME
 from uvms_sim_ros.wire import topics as tp
 from uvms_sim_ros.wire.outputs import OUTPUT_FIELDS, output_fields, OutputEncoder
 import yaml
@@ -317,9 +319,16 @@ def _parse_set(items: Sequence[str] | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in items or ():
         name, sep, value = item.partition('=')
+        name = name.strip()
         if not sep or not name:
             raise ValueError(f'--set {item!r}: expected NAME=VALUE (a model parameter)')
-        out[name.strip()] = yaml.safe_load(value)
+        if name not in SCHEMA_BY_NAME:
+            raise ValueError(f"--set {item!r}: unknown model parameter '{name}'"
+                             + suggest(name, list(SCHEMA_BY_NAME)))
+        try:
+            out[name] = SCHEMA_BY_NAME[name].check(yaml.safe_load(value), origin='--set')
+        except (ConfigError, yaml.YAMLError) as exc:
+            raise ValueError(str(exc)) from exc
     return out
 
 
@@ -342,6 +351,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='override a model parameter (YAML value), e.g. --set k_l=0.03')
     parser.add_argument('--namespace', help='namespace of the bag (default: from the bag)')
     args = parser.parse_args(argv)
+    if not args.tol >= 0.0:
+        parser.error(f'--tol {args.tol!r}: expected a number >= 0')
     try:
         overrides = _parse_set(args.set)
         bag = open_bag(args.bag, namespace=args.namespace)

@@ -20,7 +20,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from uvms_sim_ros.config.spec import check_mapping, parameter_group, ParamSpec
+from uvms_sim_ros.config.spec import check_mapping, parameter_group, ParamSpec, suggest
 from uvms_sim_ros.config.yaml_io import load_yaml
 from uvms_sim_ros.errors import ConfigError
 from uvms_sim_ros.paths import config_file
@@ -286,7 +286,9 @@ class UVMSParams:
         """Return a validated copy with ``changes`` applied (unknown names rejected)."""
         unknown = sorted(set(changes) - set(SCHEMA_BY_NAME))
         if unknown:
-            raise ConfigError(f'unknown model parameter(s) {unknown}; known: see PARAM_SCHEMA')
+            raise ConfigError('unknown model parameter(s) ' + ', '.join(
+                f"'{name}'" + suggest(name, list(SCHEMA_BY_NAME)) for name in unknown)
+                + ' (docs/PARAMETERS.md lists them)')
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, ParamValue]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
+import math
 import os
 from pathlib import Path
 import sys
@@ -167,6 +168,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     jobs = default_jobs() if args.jobs is None else args.jobs
     if jobs < 1:
         print('uvms_sweep: --jobs must be >= 1', file=sys.stderr)
+        return 2
+    if args.duration is not None and not (args.duration > 0.0 and math.isfinite(args.duration)):
+        print(f'uvms_sweep: --duration {args.duration}: expected a number > 0 s', file=sys.stderr)
         return 2
     try:
         spec = load_sweep(args.spec, duration=args.duration)

@@ -24,6 +24,7 @@ import math
 import multiprocessing
 import os
 from pathlib import Path
+import socket
 import time
 from typing import Any, NamedTuple
 
@@ -238,6 +239,25 @@ def _pool(tasks: Sequence[RunTask], jobs: int) -> Iterator[dict]:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _check_reachable(address: str, timeout: float) -> None:
+    """Raise ConfigError unless a TCP connection to the scheduler's host and port opens.
+
+    Before any Client exists: a Client that fails to connect is closed again when it is
+    garbage collected, which prints a traceback of its own after ours.
+    """
+    from distributed.comm import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme not in ('tcp', 'tls'):
+            return  # another transport (inproc, ucx): let the Client try it
+        host, port = parse_host_port(location, default_port=8786)
+        socket.create_connection((host, port), timeout=max(0.1, min(timeout, 10.0))).close()
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f'--scheduler {address}: cannot connect to a Dask scheduler there '
+                          f'({exc})') from exc
+
+
 def _dask(tasks: Sequence[RunTask], address: str, timeout: float) -> Iterator[dict]:
     """Run the tasks on the Dask distributed cluster whose scheduler is at ``address``.
 
@@ -248,6 +268,7 @@ def _dask(tasks: Sequence[RunTask], address: str, timeout: float) -> Iterator[di
     except ImportError as exc:
         raise ConfigError('--scheduler needs the Dask distributed package: pip install '
                           'distributed (or .[sweep])') from exc
+    _check_reachable(address, timeout)
     try:
         client = Client(address, set_as_default=False, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
