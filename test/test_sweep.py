@@ -343,7 +343,8 @@ def test_checks_true_adds_every_check_of_the_scenario_as_columns(tmp_path):
 def test_a_bad_duration_or_scheduler_host_is_one_line(tmp_path, capsys):
     spec = _spec(tmp_path, RANDOM)
     assert cli.main([str(spec), '--duration', '-1', '--out', str(tmp_path / 'o')]) == 2
-    assert capsys.readouterr().err.strip() == 'uvms_sweep: --duration -1.0: expected a number > 0 s'
+    err = capsys.readouterr().err.strip()
+    assert err == 'uvms_sweep: --duration -1.0: expected a number > 0 s'
     assert cli.main([str(spec), '--scheduler', 'tcp://127.0.0.1:9', '--connect-timeout', '2',
                      '--no-plot', '--out', str(tmp_path / 'o')]) == 2
     gc.collect()  # a Client left half made would print its own traceback when collected
