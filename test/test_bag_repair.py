@@ -95,7 +95,8 @@ def test_resim_of_a_killed_node_bag_says_what_was_lost(tmp_path, capsys):
     (tmp_path / 'killed' / 'metadata.yaml').unlink(missing_ok=True)
     assert resim.main([str(tmp_path / 'killed'), '--check']) == 0
     out = capsys.readouterr().out
-    assert 'note: unfinalized bag (the recording process was killed): read up to t = ' in out
+    assert ('note: unfinalized or truncated bag (the recording process was killed, or the file '
+            'cut short): read up to t = ') in out
     assert 'bytes of incomplete records at the end dropped' in out, out
 
 
@@ -114,3 +115,36 @@ def test_recording_onto_a_killed_bag_names_the_repair(tmp_path):
     killed = _killed(tmp_path, 'mcap')
     with pytest.raises(BagError, match=f'uvms_bag_repair {killed}'):
         BagRecorder(killed, 'mcap')
+
+
+def test_a_damaged_sqlite3_file_is_named_as_damaged_not_complete(tmp_path, capsys):
+    _killed(tmp_path, 'sqlite3')
+    live = tmp_path / 'live'      # finalized, metadata.yaml and all
+    (store,) = live.glob('*.db3')
+    store.write_bytes(store.read_bytes()[:store.stat().st_size // 2])
+    assert main([str(live)]) == 2
+    err = capsys.readouterr().err
+    assert 'the sqlite3 file is damaged' in err and 'nothing to repair' not in err, err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_a_cut_mcap_with_metadata_is_repaired_and_the_reader_says_so(tmp_path, capsys):
+    bag = tmp_path / 'cut'
+    shutil.copytree(REFERENCE, bag)
+    (store,) = bag.glob('*.mcap')
+    store.write_bytes(store.read_bytes()[:-2000])
+    with pytest.raises(BagError, match='uvms_bag_repair copies the complete records'):
+        open_bag(bag, recover=False)
+    assert main([str(bag)]) == 0
+    assert open_bag(tmp_path / 'cut_repaired').odom.t.size > 0
+
+
+def test_a_file_without_one_complete_record_writes_no_bag(tmp_path, capsys):
+    bag = tmp_path / 'half'
+    shutil.copytree(REFERENCE, bag)
+    (store,) = bag.glob('*.mcap')
+    store.write_bytes(store.read_bytes()[:store.stat().st_size // 2])
+    assert main([str(bag)]) == 2
+    err = capsys.readouterr().err
+    assert 'nothing to recover' in err and 'no bag written' in err, err
+    assert not (tmp_path / 'half_repaired').exists()

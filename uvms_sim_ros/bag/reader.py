@@ -31,6 +31,9 @@ import yaml
 
 __all__ = ['BagData', 'RawMessage', 'Series', 'open_bag', 'read_raw']
 
+#: the last words of a truncated-bag error: what to do about it
+REPAIR_HINT = ' (uvms_bag_repair copies the complete records it holds into a complete bag)'
+
 
 @dataclass(frozen=True)
 class Series:
@@ -212,7 +215,8 @@ class BagData:
         if self.recovery is None:
             return ''
         last = self.last_ns * 1e-9
-        text = (f'unfinalized bag (the recording process was killed): read up to t = '
+        text = (f'unfinalized or truncated bag (the recording process was killed, or the file '
+                f'cut short): read up to t = '
                 f'{last:.6f} s, its last durability flush; {self.recovery.describe()}')
         node = self.run_info.extra.get('node') if self.run_info is not None else None
         duration = float(node.get('duration', 0.0) or 0.0) if isinstance(node, Mapping) else 0.0
@@ -413,11 +417,11 @@ def open_bag(path: str | os.PathLike[str], *, namespace: str | None = None,
                     if conn.msgcount and counts[conn.topic] != conn.msgcount:
                         raise BagError(f'{path}: truncated or corrupt bag: {conn.topic!r} has '
                                        f'{counts[conn.topic]} readable messages, its index '
-                                       f'says {conn.msgcount}', path=path)
+                                       f'says {conn.msgcount}{REPAIR_HINT}', path=path)
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}{REPAIR_HINT}',
                            path=path) from exc
 
     series: dict[str, Series] = {}
@@ -479,6 +483,6 @@ def read_raw(path: str | os.PathLike[str], names: tuple[str, ...], *,
         except BagError:
             raise
         except Exception as exc:  # noqa: BLE001 - rosbags/storage errors: no internals leak
-            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}',
+            raise BagError(f'{path}: truncated or corrupt bag: {_one_line(exc)}{REPAIR_HINT}',
                            path=path) from exc
     return out, ns

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import shutil
+import sqlite3
 import sys
 import tempfile
 from typing import Any
@@ -101,11 +102,31 @@ def _needs_repair(src: Path) -> Path:
     if store.suffix not in ('.mcap', '.db3'):
         raise BagError(f'{src}: not a bag: expected a bag directory or a .mcap/.db3 file',
                        path=src)
+    if store.suffix == '.db3':
+        damage = _sqlite_damage(store)
+        if damage:
+            raise BagError(f'{src}: the sqlite3 file is damaged ({damage}): the repair finishes '
+                           'the bags of killed recorders (their last transaction rolled back), '
+                           'it cannot rebuild a damaged database', path=src)
     finalized = store.suffix != '.mcap' or _footer_ok(store)
     if finalized and src.is_dir() and (src / 'metadata.yaml').exists():
         raise BagError(f'{src}: the bag is complete (metadata.yaml, finalized storage): '
                        'nothing to repair', path=src)
     return store
+
+
+def _sqlite_damage(store: Path) -> str:
+    """Return what sqlite3's quick_check finds wrong with ``store`` (read only), or ''."""
+    try:
+        conn = sqlite3.connect(f'file:{store}?mode=ro', uri=True)
+        try:
+            rows = conn.execute('PRAGMA quick_check').fetchall()
+        finally:
+            conn.close()
+    except sqlite3.Error as exc:
+        return ' '.join(str(exc).split())
+    found = [str(r[0]) for r in rows if r and r[0] != 'ok']
+    return '; '.join(found[:3])
 
 
 def _run_info(raw: bytes) -> RunInfo | None:
@@ -141,6 +162,9 @@ def repair_bag(src: str | os.PathLike[str], out: str | os.PathLike[str] | None =
             repair_sqlite3(store, fixed)
         try:
             result = _rewrite(fixed, dst, storage, recovery)
+            if not result.counts:
+                raise BagError(f'{src}: nothing to recover: the file holds no complete message '
+                               f'({recovery.describe()}); no bag written', path=src)
         except BagError:
             shutil.rmtree(dst, ignore_errors=True)
             raise
