@@ -30,12 +30,15 @@ TAKEN = (
     {'coupling': 'km'},
     {'coupling': 'km', 'joint': 'torsional', 'friction': False},
     {'coupling': 'none', 'hydrodynamics': False},
+    {'coupling': 'fixed_base'},
+    {'coupling': 'fixed_base', 'joint': 'torsional', 'viv_links': True},
 )
 #: configurations it leaves to rk4_n
 LEFT = (
     {'joint': 'rigid'},
     {'rotor': 'full'},
-    {'coupling': 'fixed_base'},
+    {'coupling': 'fixed_base', 'joint': 'rigid'},
+    {'coupling': 'fixed_base', 'rotor': 'full'},
     {'coupling': 'none', 'rotor': 'full'},
     {'viv_formula': 'paper'},
     {'current_profile': 'profile.yaml'},

@@ -45,6 +45,7 @@ from uvms_sim_ros.model.jit import (
     without_runtime,
 )
 from uvms_sim_ros.model.kernel_layout import (
+    FIXED_BASE,
     FULL,
     I_COUPLING,
     I_DRAG,
@@ -53,6 +54,7 @@ from uvms_sim_ros.model.kernel_layout import (
     I_GEAR_PAPER,
     I_HYDRO,
     I_JOINT,
+    I_N_RED,
     I_PROFILE_N,
     I_ROTOR_FULL,
     I_VIV_HULL,
@@ -175,11 +177,13 @@ def lane_params(kps: list, q: np.ndarray) -> None:
 def lanes_supported(iw: np.ndarray) -> bool:
     """Tell whether switches ``iw`` are a configuration :func:`rk4_lanes` steps (module doc).
 
-    Coupling 'full', 'none' or 'km' with Spong rotors and flexible joints (the identity
-    reduction, an 8 x 8 system), no depth profile and the 'standard' VIV formula.
+    Flexible joints with Spong rotors on a floating base (coupling 'full', 'none' or 'km':
+    the identity reduction, an 8 x 8 system) or a fixed one (the 4 joint coordinates), no
+    depth profile and the 'standard' VIV formula.
     """
-    return ((iw[I_COUPLING] == FULL or iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM)
-            and iw[I_ROTOR_FULL] == 0 and iw[I_E_IDENTITY] == 1
+    c = iw[I_COUPLING]
+    floating = (c == FULL or c == NONE or c == KM) and iw[I_E_IDENTITY] == 1
+    return ((floating or (c == FIXED_BASE and iw[I_N_RED] == 4)) and iw[I_ROTOR_FULL] == 0
             and iw[I_JOINT] != RIGID and iw[I_PROFILE_N] == 0 and iw[I_VIV_PAPER] == 0)
 
 
@@ -289,7 +293,7 @@ def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
     torque and Bouc-Wen rate of both joints (``forces.stribeck_factors``, ``joint_torque``).
     """
     hydro = iw[I_HYDRO] == 1
-    viv_hull = hydro and iw[I_VIV_HULL] == 1
+    viv_hull = hydro and iw[I_VIV_HULL] == 1 and iw[I_COUPLING] != FIXED_BASE
     viv_links = hydro and iw[I_VIV_LINKS] == 1
     friction = iw[I_FRICTION] == 1
     km = iw[I_COUPLING] == KM
@@ -324,18 +328,20 @@ def _transcendentals(g: np.ndarray, iw: np.ndarray) -> None:
 
 
 @jit
-def _forward(g: np.ndarray, decoupled: bool) -> None:
+def _forward(g: np.ndarray, decoupled: bool, fixed: bool) -> None:
     """Attitude, current, twists, inertial biases, thrust and hydrostatics (rhs_into's start).
 
     decoupled (coupling 'none' or 'km'): the arm moves as on a fixed base, sees no current
-    and has gravity along the hull's k (docs/MODEL.md §5.5, §6).
+    and has gravity along the hull's k (docs/MODEL.md §5.5, §6). fixed: the hull's attitude
+    is the identity.
     """
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     x, u = _W_XT, _W_U
     for ln in range(L):
-        R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(
-            g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln], g[x + (X_QUAT + 2) * L + ln],
-            g[x + (X_QUAT + 3) * L + ln])
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = (
+            (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0) if fixed else
+            rot9(g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln],
+                 g[x + (X_QUAT + 2) * L + ln], g[x + (X_QUAT + 3) * L + ln]))
         cx = g[u + IU_CURRENT * L + ln]
         cy = g[u + (IU_CURRENT + 1) * L + ln]
         cz = g[u + (IU_CURRENT + 2) * L + ln]
@@ -380,6 +386,9 @@ def _hydrodynamics(g: np.ndarray, iw: np.ndarray) -> None:
     drag = iw[I_DRAG]
     viv_hull = iw[I_VIV_HULL]
     viv_links = iw[I_VIV_LINKS]
+    if iw[I_COUPLING] == FIXED_BASE:
+        _link_hydrodynamics(g, drag, viv_links)
+        return
     for ln in range(L):
         V0 = _get6(g, _V0, ln)
         o, a, b = V0[0], V0[1], V0[2]
@@ -406,6 +415,23 @@ def _hydrodynamics(g: np.ndarray, iw: np.ndarray) -> None:
         _put6(g, _F1, ln, sub(_get6(g, _F1, ln), w1))
         _put6(g, _F2, ln, sub(_get6(g, _F2, ln), w2))
         g[_RATE + ln], g[_RATE + L + ln], g[_RATE + 2 * L + ln] = rate0, rate1, rate2
+
+
+@jit
+def _link_hydrodynamics(g: np.ndarray, drag: int, viv_links: int) -> None:
+    """:func:`_hydrodynamics` of the links alone (a fixed base: the hull's water does nothing)."""
+    for ln in range(L):
+        rho, c_d, c_l, st = (g[P_RHO * L + ln], g[P_C_D * L + ln], g[P_C_L * L + ln],
+                             g[P_ST * L + ln])
+        w1, rate1 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V1, ln), 0.0,
+                                 g[P_L_LINK * L + ln], g[P_D_LINK * L + ln], viv_links,
+                                 g[_COS1 + ln])
+        w2, rate2 = cylinder_law(rho, c_d, c_l, st, drag, 0, _get6(g, _V2, ln), 0.0,
+                                 g[(P_L_LINK + 1) * L + ln], g[(P_D_LINK + 1) * L + ln],
+                                 viv_links, g[_COS2 + ln])
+        _put6(g, _F1, ln, sub(_get6(g, _F1, ln), w1))
+        _put6(g, _F2, ln, sub(_get6(g, _F2, ln), w2))
+        g[_RATE + ln], g[_RATE + L + ln], g[_RATE + 2 * L + ln] = 0.0, rate1, rate2
 
 
 @jit
@@ -543,7 +569,29 @@ def _mass_matrix_decoupled(g: np.ndarray) -> None:
 
 
 @jit
-def _derivative(g: np.ndarray) -> None:
+def _solve_fixed(g: np.ndarray) -> None:
+    """The joint block of a fixed base: M[6:8, 6:8] (2 x 2 L D L^T) and the motor diagonal.
+
+    The solution goes to rows 6..9 of the right side, zeros to rows 0..5 (the hull does not
+    move), each lane's smallest pivot to the pivot row.
+    """
+    rr, a = _W_RR, _W_A
+    for ln in range(L):
+        d0 = g[a + 54 * L + ln]
+        w10 = g[a + 62 * L + ln]
+        l10 = w10 / d0
+        d1 = g[a + 63 * L + ln] - l10 * w10
+        y1 = g[rr + 7 * L + ln] - l10 * g[rr + 6 * L + ln]
+        x1 = y1 / d1
+        g[rr + 6 * L + ln] = g[rr + 6 * L + ln] / d0 - l10 * x1
+        g[rr + 7 * L + ln] = x1
+        for k in range(6):
+            g[rr + k * L + ln] = 0.0
+        g[_PIV + ln] = min(min(d0, d1), min(g[_M88 + ln], g[_M99 + ln]))
+
+
+@jit
+def _derivative(g: np.ndarray, fixed: bool) -> None:
     """zeta_dot from the solve, the kinematics and the hysteresis and VIV rates into XD."""
     x, xd, rr = _W_XT, _W_XD, _W_RR
     for ln in range(L):
@@ -553,7 +601,9 @@ def _derivative(g: np.ndarray) -> None:
             g[xd + (X_NU + a) * L + ln] = g[rr + a * L + ln]
         qw, qx, qy, qz = (g[x + X_QUAT * L + ln], g[x + (X_QUAT + 1) * L + ln],
                           g[x + (X_QUAT + 2) * L + ln], g[x + (X_QUAT + 3) * L + ln])
-        R00, R01, R02, R10, R11, R12, R20, R21, R22 = rot9(qw, qx, qy, qz)
+        R00, R01, R02, R10, R11, R12, R20, R21, R22 = (
+            (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0) if fixed else
+            rot9(qw, qx, qy, qz))
         vx, vy, vz, wx, wy, wz = _get6(g, x + X_NU * L, ln)
         g[xd + X_POS * L + ln] = R00 * vx + R01 * vy + R02 * vz
         g[xd + (X_POS + 1) * L + ln] = R10 * vx + R11 * vy + R12 * vz
@@ -566,10 +616,11 @@ def _derivative(g: np.ndarray) -> None:
             g[xd + (X_ALPHA + k) * L + ln] = g[x + (X_ALPHA_DOT + k) * L + ln]
             g[xd + (X_BETA + k) * L + ln] = g[x + (X_BETA_DOT + k) * L + ln]
             g[xd + (X_ZH + k) * L + ln] = g[_ZD1 + k * L + ln]
-        vcx, vcy, vcz = g[_VC + ln], g[_VC + L + ln], g[_VC + 2 * L + ln]
-        g[xd + X_NU * L + ln] -= wy * vcz - wz * vcy
-        g[xd + (X_NU + 1) * L + ln] -= wz * vcx - wx * vcz
-        g[xd + (X_NU + 2) * L + ln] -= wx * vcy - wy * vcx
+        if not fixed:
+            vcx, vcy, vcz = g[_VC + ln], g[_VC + L + ln], g[_VC + 2 * L + ln]
+            g[xd + X_NU * L + ln] -= wy * vcz - wz * vcy
+            g[xd + (X_NU + 1) * L + ln] -= wz * vcx - wx * vcz
+            g[xd + (X_NU + 2) * L + ln] -= wx * vcy - wy * vcx
         for k in range(3):
             g[xd + (X_PHASE + k) * L + ln] = g[_RATE + k * L + ln]
 
@@ -585,8 +636,9 @@ def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
     for ln in range(L):
         g[_ZERO + ln] = 0.0
     decoupled = iw[I_COUPLING] == NONE or iw[I_COUPLING] == KM
+    fixed = iw[I_COUPLING] == FIXED_BASE
     _transcendentals(g, iw)
-    _forward(g, decoupled)
+    _forward(g, decoupled, fixed)
     if iw[I_HYDRO] == 1:
         _hydrodynamics(g, iw)
     else:
@@ -594,13 +646,16 @@ def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
             g[_RATE + ln] = g[_RATE + L + ln] = g[_RATE + 2 * L + ln] = 0.0
     _backward(g, iw)
     _mass_matrix(g, decoupled)
-    solve8_lanes(g, _W_A, _W_RR, _PIV, L)
+    if fixed:
+        _solve_fixed(g)
+    else:
+        solve8_lanes(g, _W_A, _W_RR, _PIV, L)
     ok = True
     for ln in range(L):
         ok = ok and g[_PIV + ln] > 0.0
     if not ok:
         return False
-    _derivative(g)
+    _derivative(g, fixed)
     return True
 
 
