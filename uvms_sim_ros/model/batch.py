@@ -8,8 +8,8 @@ and its own input rows; all advance together by the same number of RK4 steps of 
 
 * the lane kernel (:mod:`uvms_sim_ros.model.lanes`) steps groups of LANES systems of one
   configuration together, one per SIMD lane, for the configurations it takes (flexible
-  joints on a floating base, Spong rotors, a constant current: the default preset and the
-  paper's floating-base figures). Its states
+  joints with Spong rotors in a constant current: the default preset and the paper's
+  flexible-joint figures). Its states
   are rk4_n's to rounding, and bit for bit the same whatever the other systems, the threads
   or a diverging neighbour (a system that fails leaves its group; its neighbours stay);
 * ``kernels.rk4_n``, the model's one stepper, steps the others one at a time: bit for bit

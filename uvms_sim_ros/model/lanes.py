@@ -18,8 +18,8 @@ check. The helpers here that index arrays (``_mv``, ``_block3``, ``_add_child_in
 ``_hydrostatic``) repeat the arithmetic of their ``spatial``/``forces`` namesakes with a lane
 index added: a view per lane would hide the unit stride from the vectorizer.
 
-What falls outside (rigid joints, full rotors, a fixed base, depth profiles, a current that
-changes, the paper's VIV formula) is stepped by ``rk4_n`` one system at a time,
+What falls outside (rigid joints, full rotors, depth profiles, a current that changes, the
+paper's VIV formula) is stepped by ``rk4_n`` one system at a time,
 and so is a chunk in which a lane fails: the lane kernel reports it and the caller repeats
 the chunk with ``rk4_n``, which gives the failing system its status, index and time.
 """
@@ -570,7 +570,7 @@ def _mass_matrix_decoupled(g: np.ndarray) -> None:
 
 @jit
 def _solve_fixed(g: np.ndarray) -> None:
-    """The joint block of a fixed base: M[6:8, 6:8] (2 x 2 L D L^T) and the motor diagonal.
+    """Solve the joint block of a fixed base: M[6:8, 6:8] (2 x 2 L D L^T), the motor diagonal.
 
     The solution goes to rows 6..9 of the right side, zeros to rows 0..5 (the hull does not
     move), each lane's smallest pivot to the pivot row.

@@ -10,8 +10,8 @@ physics step at their value at its start, u_k = u(k dt), output row i at t_i = i
 ``model.outputs(t_i, x_i, u(t_i))``. The states are those of ``UVMSModel.step_n``: bit for
 bit for the systems the batch steps with rk4_n, so that the table is the same as with the
 process pool (``test/test_sweep.py`` checks that, diverging runs included), and to rounding
-(10^-11 of the state at most) for the ones its lane kernel steps (flexible joints on a
-floating base in a constant current; :mod:`uvms_sim_ros.model.batch`).
+(10^-11 of the state at most) for the ones its lane kernel steps (flexible joints with Spong
+rotors in a constant current; :mod:`uvms_sim_ros.model.batch`).
 """
 
 from __future__ import annotations
