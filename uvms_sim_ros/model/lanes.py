@@ -1,27 +1,33 @@
 # Copyright 2026 uvms_sim_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The batch's lane kernel: W systems stepped together, one SIMD lane each (docs/MODEL.md §9).
+"""The batch's lane kernel: LANES systems stepped together, one SIMD lane each (MODEL.md §9).
 
-:func:`rk4_lanes` takes n RK4 steps of W systems that share their switches (``iw``) and
-differ in their parameters, states and inputs. Every array holds the systems along its last
-axis (structure of arrays: ``X[k, ln]`` is state k of lane ln), and the right-hand side
-:func:`rhs_lanes` is a sequence of loops over the lanes whose bodies are straight-line
-arithmetic, so that LLVM vectorizes them (4 lanes per AVX2 instruction). The calls into libm
-(cos, sin, tanh, exp, pow) are gathered into one loop of their own, which does not vectorize.
+:func:`rk4_lanes` takes n RK4 steps of a group of LANES systems that share their switches
+(``iw``) and differ in their parameters, states and inputs. Each group has one flat array:
+its parameters (:func:`lane_params`), then its scratch, every quantity with the lanes last
+(row r of a region at offset + r LANES). LANES is a compile-time constant, so every address
+is a constant offset from that one pointer and LLVM needs no run-time alias checks; the
+right-hand side :func:`rhs_lanes` is a sequence of loops over the lanes whose bodies are
+straight-line arithmetic, which LLVM vectorizes (4 lanes per AVX2 instruction). The calls
+into libm (cos, sin, tanh, exp, pow) are gathered into one loop of their own, which does not
+vectorize (docs/BENCHMARKS.md, 'The lane kernel').
 
-It is a transcription of ``kernels.rhs_into`` and ``kernels.rk4_n`` for the configurations of
+It transcribes ``kernels.rhs_into`` and ``kernels.rk4_n`` for the configurations of
 :func:`lanes_supported`, with the same operations in the same order, through the same helpers
-where they take values (``spatial.joint_child``, ``xf``, ``cross_force``; the constitutive laws
-``forces.cylinder_law``, ``friction_torque``, ``joint_torque``; the generated ``solve8``'s
-twin ``solve8_lanes``): a system gives bit for bit the states of ``rk4_n``, which the tests
-check. The helpers here that index arrays (``_mv``, ``_block3``, ``_add_child_inertia``,
-``_hydrostatic``) repeat the arithmetic of their ``spatial``/``forces`` namesakes with a lane
-index added: a view per lane would hide the unit stride from the vectorizer.
+compiled again from their one source to be inlined (``spatial.joint_child``, ``xf``,
+``cross_force``; ``forces.cylinder_law``, ``stribeck_factors``, ``joint_torque``; the
+generated ``solve8``'s twin ``solve8_lanes``). LLVM fuses multiply-adds into FMAs otherwise
+in vector code than in scalar code, so the states are rk4_n's to rounding (ROUNDING_TOL), not
+bit for bit; each lane's states depend on its own system only. The helpers here that index
+arrays (``_mv``, ``_block3``, ``_add_child_inertia``, ``_hydrostatic``) repeat the
+arithmetic of their ``spatial``/``forces`` namesakes with a lane index: a view per lane would
+hide the unit stride from the vectorizer.
 
 What falls outside (rigid joints, full rotors, depth profiles, a current that changes, the
-paper's VIV formula) is stepped by ``rk4_n`` one system at a time,
-and so is a chunk in which a lane fails: the lane kernel reports it and the caller repeats
-the chunk with ``rk4_n``, which gives the failing system its status, index and time.
+paper's VIV formula) is stepped by ``rk4_n``, one system at a time
+(:mod:`uvms_sim_ros.model.batch`). So is a group in a call in which a lane fails: then
+``rk4_n`` gives the failing system its status, index and time, and the group goes on
+without it.
 """
 
 from __future__ import annotations
@@ -143,7 +149,7 @@ _Q_HS = _Q_JR + 15 * L
 _Q_HSL = _Q_HS + 4 * HULL_ROWS * L
 N_LANE_PARAMS = _Q_HSL + 16 * L
 
-# ---- the work array w of a lane group (offsets; row r of a region is at offset + r L) --------
+# ---- the work after the parameters (offsets; row r of a region is at offset + r L) ----------
 # scratch rows of one right-hand side
 (_C1, _S1, _C2, _S2, _COS0, _COS1, _COS2, _TAU1, _TAU2, _ZD1, _ZD2, _SIG1, _SIG2, _LEV1, _LEV2,
  _VC, _RATE, _V0, _V1, _V2, _F0, _F1, _F2, _M88, _M99, _ZERO, _PIV, _CPHI, _SPHI, _THETA) = (
@@ -161,7 +167,7 @@ N_LANE_GROUP = _W_X + NX * L
 
 
 def lane_params(kps: list, q: np.ndarray) -> None:
-    """Fill q (N_LANE_PARAMS,) with the kernel arrays of up to LANES systems (``KernelArgs``).
+    """Fill q[:N_LANE_PARAMS] with the kernel arrays of up to LANES systems (``KernelArgs``).
 
     Lanes past the last system repeat it (their results are discarded).
     """
@@ -629,7 +635,8 @@ def _derivative(g: np.ndarray, fixed: bool) -> None:
 def rhs_lanes(g: np.ndarray, iw: np.ndarray) -> bool:
     """``kernels.rhs_into`` of every lane, from the stage state and input row in g to XD.
 
-    g: the lane group's parameters (:func:`lane_params`); g: its work array (N_LANE_WORK).
+    g: the lane group's array (N_LANE_GROUP: its parameters from :func:`lane_params`, then
+    its work).
     A constant current (the input row's rates are zero) and the 'standard' VIV formula, so
     time does not enter. False if the mass matrix of a lane is not positive definite.
     """
