@@ -116,27 +116,31 @@ def test_a_lane_does_not_depend_on_the_other_systems_or_the_threads():
             assert np.array_equal(got[pos], want[0]), (threads, pos)
 
 
-def test_a_diverging_neighbour_leaves_the_other_lanes_as_they_were():
+@pytest.mark.parametrize('size, bad', [(LANES, 3), (3, 2)], ids=['full group', 'last of 3'])
+def test_a_diverging_neighbour_leaves_the_other_lanes_as_they_were(size, bad):
+    """Also when the failed system is the one the unused lanes of its group repeat."""
     p = load_params()
-    x0, u = _moving(LANES)
-    with BatchModel([p] * LANES, threads=1) as batch:
+    x0, u = _moving(size)
+    with BatchModel([p] * size, threads=1) as batch:
         calm, _ = batch.step_n(x0, u, 0.0, n=400)
-    bad = u.copy()
-    bad[3, 6] = 1e12  # an absurd motor torque: system 3 diverges
-    with BatchModel([p] * LANES, threads=1) as batch:
-        got, status = batch.step_n(x0, bad, 0.0, n=400)
-        assert status.ok().tolist() == [k != 3 for k in range(LANES)]
-        assert 'diverged' in status.describe(3)
-        assert not batch.in_lanes[3] and batch.in_lanes.sum() == LANES - 1
+        calm2, _ = batch.step_n(calm, u, 1.0, n=10)
+    torque = u.copy()
+    torque[bad, 6] = 1e12  # an absurd motor torque: system bad diverges
+    with BatchModel([p] * size, threads=1) as batch:
+        got, status = batch.step_n(x0, torque, 0.0, n=400)
+        assert status.ok().tolist() == [k != bad for k in range(size)]
+        assert 'diverged' in status.describe(bad)
+        assert not batch.in_lanes[bad] and batch.in_lanes.sum() == size - 1
         # the error is the one the model alone raises, at the same time
         with pytest.raises(Exception) as info:
-            UVMSModel(p).step_n(x0[3], bad[3], 0.0, n=400)
-        assert str(status.error(3, got)) == str(info.value)
-        later, _ = batch.step_n(got, bad, 1.0, n=10)
-        assert np.array_equal(later[3], got[3]), 'a failed system is skipped'
-    for k in range(LANES):
-        if k != 3:
+            UVMSModel(p).step_n(x0[bad], torque[bad], 0.0, n=400)
+        assert str(status.error(bad, got)) == str(info.value)
+        later, _ = batch.step_n(got, u, 1.0, n=10)
+        assert np.array_equal(later[bad], got[bad]), 'a failed system is skipped'
+    for k in range(size):
+        if k != bad:
             assert np.array_equal(got[k], calm[k]), k
+            assert np.array_equal(later[k], calm2[k]), (k, 'the call after')
 
 
 def test_a_current_rate_sends_only_its_own_system_to_rk4_n():

@@ -182,8 +182,8 @@ def _step_group(pf: np.ndarray, iw: np.ndarray, inert: np.ndarray, jr: np.ndarra
                             index, times, work, members[ln])
                 if status[members[ln]] == OK and keep < 0:
                     keep = ln
-        for ln in range(members.shape[0]):
-            if call[ln] != 0 and status[members[ln]] != OK:
+        for ln in range(members.shape[0]):  # the failed, and the padding lanes copying them
+            if status[members[ln]] != OK:
                 active[ln] = call[ln] = 0
                 if keep >= 0:
                     members[ln] = members[keep]
