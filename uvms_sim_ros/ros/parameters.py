@@ -17,6 +17,7 @@ changes nothing. The reference table of all of them: docs/PARAMETERS.md.
 from __future__ import annotations
 
 from collections.abc import Iterable
+import difflib
 import re
 from typing import Any
 
@@ -114,9 +115,9 @@ def undeclared_overrides(node: Node) -> tuple[list[str], list[str]]:
         if node.has_parameter(name) or name.startswith('qos_overrides.'):
             continue
         head, dot, rest = name.partition('.')
-        close = suggest(head, GROUPS) if dot and head not in GROUPS else ''
-        if close:
-            typos.append(f"'{name}' (did you mean '{close.split(chr(39))[1]}.{rest}'?)")
+        near = difflib.get_close_matches(head.lower(), GROUPS, n=1) if dot else []
+        if near and head not in GROUPS:
+            typos.append(f"'{name}' (did you mean '{near[0]}.{rest}'?)")
             continue
         grouped = [d for d in declared if d.partition('.')[2] == name]
         if not dot and grouped:
