@@ -2,7 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """uvms_sweep: planning, metrics, the resumable table, reproducibility, errors, executors."""
 
+import csv
 import gc
+import io
+import math
 import os
 from pathlib import Path
 import signal
@@ -245,13 +248,42 @@ def _listening_hosts():
     return hosts
 
 
-@pytest.mark.parametrize('text', [GRID, RANDOM], ids=['grid with divergence', 'random'])
-def test_the_batch_kernel_gives_the_same_table(tmp_path, text):
+#: a sweep of rigid joints only: the batch steps them with rk4_n, bit for bit
+RIGID = GRID.replace('variants: [rigid, c_j=0.2]\napply_to: [c_j=0.2]\n',
+                     'variants: [rigid]\n').replace(
+    '  - {name: ee_dev, rms_deviation: [x_e, z_e], variant: c_j=0.2, reference: rigid}\n'
+    '  - {name: tau_peak, stat: max_abs, quantity: tau_joint1, variant: c_j=0.2}\n',
+    '  - {name: tau_peak, stat: max_abs, quantity: tau_joint1, variant: rigid}\n').replace(
+    '    k_l: [0.02, 0.2]\n    c_j: [0.05, 0.2, 5.0]\n', '    C_d: [0.5, 1.0, 2.0]\n')
+
+
+def _same_to_rounding(a: Path, b: Path) -> None:
+    """Assert that the tables hold the same cells, their numbers equal to 1e-12 relative."""
+    rows_a, rows_b = (list(csv.reader(io.StringIO(p.read_text()))) for p in (a, b))
+    assert rows_a[0] == rows_b[0] and len(rows_a) == len(rows_b)
+    for ra, rb in zip(rows_a[1:], rows_b[1:]):
+        for x, y in zip(ra, rb, strict=True):
+            try:
+                fx, fy = float(x), float(y)
+            except ValueError:
+                assert x == y
+                continue
+            assert (math.isnan(fx) and math.isnan(fy)) or abs(fx - fy) <= 1e-12 * max(
+                abs(fx), abs(fy), 1e-300), (x, y)
+
+
+@pytest.mark.parametrize('text, lanes', [(GRID, True), (RANDOM, True), (RIGID, False)],
+                         ids=['grid with divergence', 'random', 'rigid joints'])
+def test_the_batch_kernel_gives_the_same_table(tmp_path, text, lanes):
+    """Byte for byte with rk4_n; to rounding where the lane kernel steps the systems."""
     spec = load_sweep(_spec(tmp_path, text))
     serial = cli.run_sweep(spec, tmp_path / 's', plot=False, jobs=1)
     batched = cli.run_sweep(spec, tmp_path / 'b', plot=False, jobs=2, batch=True)
     assert batched.ran == len(spec.runs)
-    assert serial.table.read_bytes() == batched.table.read_bytes()
+    if lanes:
+        _same_to_rounding(serial.table, batched.table)
+    else:
+        assert serial.table.read_bytes() == batched.table.read_bytes()
 
 
 def test_a_dask_cluster_gives_the_same_table(tmp_path):
