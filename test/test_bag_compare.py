@@ -152,3 +152,11 @@ def test_checked_quantity_missing_fails(tmp_path, capsys):
     rec.close()
     assert main([str(a), str(tmp_path / 'odom_only'), '--tol', '10']) == 1
     assert 'not compared' in capsys.readouterr().out
+
+
+def test_a_namespace_the_bag_was_not_recorded_under_names_the_right_one(tmp_path, capsys):
+    a = _write_bag(tmp_path / 'a', T)     # recorded under /uvms
+    assert main([str(a), str(a), '--namespace', '/other']) == 2
+    err = capsys.readouterr().err
+    assert "no uvms topics under namespace '/other': the bag was recorded under '/uvms'" in err
+    assert len(err.strip().splitlines()) == 1

@@ -125,6 +125,12 @@ def _bag_tracks(path: Path, namespace: str | None) -> dict[str, Track]:
         if name in fields and bag.has(q.topic):
             series = bag.get(q.topic)
             tracks[name] = _clean(series.stamp, np.asarray(series[fields[name]], dtype=float))
+    if not tracks and namespace is not None:
+        own = open_bag(path).namespace
+        if own != bag.namespace:
+            raise ValueError(f'{path}: no uvms topics under namespace {bag.namespace!r}: the '
+                             f'bag was recorded under {own!r} (leave out --namespace, the bags '
+                             'then give their own)')
     if any(t.startswith(tp.resolve('sensors/', bag.namespace)) for t in bag.other_topics):
         sensors = read_sensor_series(path, bag.namespace)
         for name, fname in SENSOR_QUANTITY_FIELDS.items():

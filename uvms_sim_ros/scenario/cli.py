@@ -117,7 +117,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.list:
             for name in available():
                 sc = load_scenario(name)
-                print(f'{name:8s} Fig. {sc.figure:4s} {sc.title}')
+                label = f'Fig. {sc.figure}' if sc.figure[:1].isdigit() else sc.figure
+                print(f'{name:8s} {label:9s} {sc.title}')
             return 0
         if not args.scenario:
             _parser().print_usage(sys.stderr)
@@ -147,7 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     bar.close()
     for o in outcomes:
         sc = o.run.scenario
-        print(f'Fig. {sc.figure} ({sc.name}): {"PASS" if o.passed else "FAIL"} ({o.verdict})  '
+        label = f'Fig. {sc.figure}' if sc.figure[:1].isdigit() else sc.figure
+        print(f'{label} ({sc.name}): {"PASS" if o.passed else "FAIL"} ({o.verdict})  '
               f'[{o.wall_time:.1f} s]  -> {o.png if not args.no_plot else o.csvs[0].parent}')
         for c in o.checks:
             mark = 'ok  ' if c.passed else ('no  ' if c.as_expected else 'FAIL')

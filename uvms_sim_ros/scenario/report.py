@@ -31,7 +31,7 @@ class ScenarioOutcome:
         if not self.passed:
             return 'FAIL'
         if all(c.expected for c in self.checks):
-            return 'reproduces' + (' (see the note)' if self.run.scenario.note else '')
+            return 'reproduces' + ('; see the note' if self.run.scenario.note else '')
         if any(c.expected for c in self.checks):
             return 'reproduces in part'
         return 'does not reproduce'
