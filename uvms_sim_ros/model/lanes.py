@@ -496,6 +496,41 @@ def _backward(g: np.ndarray, iw: np.ndarray) -> None:
         g[rr + 9 * L + ln] = Q9 - zero
 
 
+@inline
+def _col1(g: np.ndarray, o: int, ln: int) -> Vec6:
+    """``spatial.col1`` of lane ln: column 1 of the 6x6 matrix at offset o (In S, S = e_y)."""
+    o += ln
+    return (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
+            g[o + 31 * L])
+
+
+@inline
+def _set_row(g: np.ndarray, q: int, ln: int, h: Vec6) -> None:
+    """``spatial.set_column`` of lane ln for the lower triangle: row q of M[:8, :8] = h."""
+    a = _W_A + 8 * q * L + ln
+    g[a], g[a + L], g[a + 2 * L] = h[3], h[4], h[5]
+    g[a + 3 * L], g[a + 4 * L], g[a + 5 * L] = h[0], h[1], h[2]
+
+
+@inline
+def _hull_and_rotors(g: np.ndarray, hull: int, m66: float, ln: int) -> None:
+    """Write M[:6, :6] of lane ln and the Spong rotors' M[6, 6], M[8, 8], M[9, 9] (eq 14).
+
+    M[:6, :6] is the 6x6 inertia at offset ``hull`` in zeta order; m66 is M[6, 6] without
+    the rotor.
+    """
+    a = _W_A + ln
+    for i in range(3):
+        for j in range(3):
+            g[a + (8 * i + j) * L] = g[hull + (6 * (3 + i) + 3 + j) * L + ln]
+            g[a + (8 * (3 + i) + j) * L] = g[hull + (6 * i + 3 + j) * L + ln]
+            g[a + (8 * (3 + i) + 3 + j) * L] = g[hull + (6 * i + j) * L + ln]
+    zero = g[_ZERO + ln]
+    g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
+    g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
+    g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + ln]
+
+
 @jit
 def _mass_matrix(g: np.ndarray, decoupled: bool) -> None:
     """Lower triangle of M[:8, :8] into the A region, M[8, 8] and M[9, 9] into scratch.
@@ -503,10 +538,10 @@ def _mass_matrix(g: np.ndarray, decoupled: bool) -> None:
     decoupled: the hull block is the frozen-payload vehicle inertia inert[IA, HULL] and the
     vehicle-arm blocks are zero (rhs_into).
     """
-    ic0, ic1 = _W_IC, _W_IC + 36 * L
     if decoupled:
         _mass_matrix_decoupled(g)
         return
+    ic0, ic1 = _W_IC, _W_IC + 36 * L
     for ln in range(L):
         c1, s1, c2, s2 = g[_C1 + ln], g[_S1 + ln], g[_C2 + ln], g[_S2 + ln]
         r1 = _r(g, 1, ln)
@@ -514,64 +549,32 @@ def _mass_matrix(g: np.ndarray, decoupled: bool) -> None:
         _add_child_inertia(c2, s2, r2, g, _inert(_IA, _LINK2), g, _inert(_IA, _LINK1), g, ic1,
                            ln)
         _add_child_inertia(c1, s1, r1, g, ic1, g, _inert(_IA, _HULL), g, ic0, ln)
-        o = _inert(_IA, _LINK2) + ln
-        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
-             g[o + 31 * L])
-        a = _W_A + ln
-        g[a + 63 * L] = f[1]
+        f = _col1(g, _inert(_IA, _LINK2), ln)
+        g[_W_A + 63 * L + ln] = f[1]
         col = xf(c2, s2, r2, f)
-        g[a + 62 * L] = col[1]
-        h = xf(c1, s1, r1, col)
-        g[a + 56 * L], g[a + 57 * L], g[a + 58 * L] = h[3], h[4], h[5]
-        g[a + 59 * L], g[a + 60 * L], g[a + 61 * L] = h[0], h[1], h[2]
-        o = ic1 + ln
-        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
-             g[o + 31 * L])
-        m66 = f[1]
-        h = xf(c1, s1, r1, f)
-        g[a + 48 * L], g[a + 49 * L], g[a + 50 * L] = h[3], h[4], h[5]
-        g[a + 51 * L], g[a + 52 * L], g[a + 53 * L] = h[0], h[1], h[2]
-        for i in range(3):
-            for j in range(3):
-                g[a + (8 * i + j) * L] = g[ic0 + (6 * (3 + i) + 3 + j) * L + ln]
-                g[a + (8 * (3 + i) + j) * L] = g[ic0 + (6 * i + 3 + j) * L + ln]
-                g[a + (8 * (3 + i) + 3 + j) * L] = g[ic0 + (6 * i + j) * L + ln]
-        zero = g[_ZERO + ln]
-        g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
-        g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
-        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + ln]
+        g[_W_A + 62 * L + ln] = col[1]
+        _set_row(g, 7, ln, xf(c1, s1, r1, col))
+        f = _col1(g, ic1, ln)
+        _set_row(g, 6, ln, xf(c1, s1, r1, f))
+        _hull_and_rotors(g, ic0, f[1], ln)
 
 
 @jit
 def _mass_matrix_decoupled(g: np.ndarray) -> None:
     """:func:`_mass_matrix` with coupling 'none' or 'km'."""
     ic1 = _W_IC + 36 * L
-    hull = _inert(_IA, _HULL)
+    zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for ln in range(L):
         c2, s2 = g[_C2 + ln], g[_S2 + ln]
         r2 = _r(g, 2, ln)
         _add_child_inertia(c2, s2, r2, g, _inert(_IA, _LINK2), g, _inert(_IA, _LINK1), g, ic1,
                            ln)
-        o = _inert(_IA, _LINK2) + ln
-        f = (g[o + L], g[o + 7 * L], g[o + 13 * L], g[o + 19 * L], g[o + 25 * L],
-             g[o + 31 * L])
-        a = _W_A + ln
-        g[a + 63 * L] = f[1]
-        col = xf(c2, s2, r2, f)
-        g[a + 62 * L] = col[1]
-        for k in range(6):
-            g[a + (56 + k) * L] = 0.0
-            g[a + (48 + k) * L] = 0.0
-        m66 = g[ic1 + 7 * L + ln]
-        for i in range(3):
-            for j in range(3):
-                g[a + (8 * i + j) * L] = g[hull + (6 * (3 + i) + 3 + j) * L + ln]
-                g[a + (8 * (3 + i) + j) * L] = g[hull + (6 * i + 3 + j) * L + ln]
-                g[a + (8 * (3 + i) + 3 + j) * L] = g[hull + (6 * i + j) * L + ln]
-        zero = g[_ZERO + ln]
-        g[_M88 + ln] = zero + g[P_J_SPONG * L + ln]
-        g[_M99 + ln] = zero + g[(P_J_SPONG + 1) * L + ln]
-        g[a + 54 * L] = m66 + g[(P_J_SPONG + 1) * L + ln]
+        f = _col1(g, _inert(_IA, _LINK2), ln)
+        g[_W_A + 63 * L + ln] = f[1]
+        g[_W_A + 62 * L + ln] = xf(c2, s2, r2, f)[1]
+        _set_row(g, 7, ln, zero)
+        _set_row(g, 6, ln, zero)
+        _hull_and_rotors(g, _inert(_IA, _HULL), _col1(g, ic1, ln)[1], ln)
 
 
 @jit
