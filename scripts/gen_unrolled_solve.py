@@ -12,6 +12,7 @@ that the file holds exactly its output. Usage:
 ``python scripts/gen_unrolled_solve.py 8 > uvms_sim_ros/model/solve8_generated.py``.
 """
 
+from collections.abc import Callable
 import sys
 
 WIDTH = 99
@@ -55,23 +56,8 @@ def generate(n: int) -> str:
         '    is latency-bound on its short loops and its square roots (3.5x slower here).',
         '    """',
     ]
-    for j in range(n):
-        terms = ''.join(f' - l{j}{k} * w{j}{k}' for k in range(j))
-        lines.append(f'    d{j} = A[{j}, {j}]{terms}')
-        lines.append(f'    if not d{j} > 0.0:')
-        lines.append('        return False')
-        lines.append(f'    i{j} = 1.0 / d{j}')
-        for i in range(j + 1, n):
-            terms = ''.join(f' - l{i}{k} * w{j}{k}' for k in range(j))
-            lines.append(f'    w{i}{j} = A[{i}, {j}]{terms}')
-            lines.append(f'    l{i}{j} = w{i}{j} * i{j}')
-    for i in range(n):  # L y = b (unit diagonal)
-        terms = ''.join(f' - l{i}{k} * y{k}' for k in range(i))
-        lines.append(f'    y{i} = b[{i}]{terms}')
-    for i in range(n - 1, -1, -1):  # L^T x = D^-1 y
-        terms = ''.join(f' - l{k}{i} * x{k}' for k in range(i + 1, n))
-        lines.append(f'    x{i} = y{i} * i{i}{terms}')
-    lines.extend(f'    b[{i}] = x{i}' for i in range(n))
+    lines += _ldl_body(n, '    ', lambda i, j: f'A[{i}, {j}]', lambda i: f'b[{i}]',
+                       checked=True)
     lines.append('    return True')
     return '\n'.join(_wrap(line) for line in lines) + '\n'
 
@@ -97,26 +83,42 @@ def generate_lanes(n: int) -> str:
         '    """',
         '    for ln in range(L):',
     ]
-    for j in range(n):
-        terms = ''.join(f' - l{j}{k} * w{j}{k}' for k in range(j))
-        lines.append(f'        d{j} = w[a + {n * j + j} * L + ln]{terms}')
-        lines.append(f'        i{j} = 1.0 / d{j}')
-        for i in range(j + 1, n):
-            terms = ''.join(f' - l{i}{k} * w{j}{k}' for k in range(j))
-            lines.append(f'        w{i}{j} = w[a + {n * i + j} * L + ln]{terms}')
-            lines.append(f'        l{i}{j} = w{i}{j} * i{j}')
-    for i in range(n):
-        terms = ''.join(f' - l{i}{k} * y{k}' for k in range(i))
-        lines.append(f'        y{i} = w[b + {i} * L + ln]{terms}')
-    for i in range(n - 1, -1, -1):
-        terms = ''.join(f' - l{k}{i} * x{k}' for k in range(i + 1, n))
-        lines.append(f'        x{i} = y{i} * i{i}{terms}')
-    lines.extend(f'        w[b + {i} * L + ln] = x{i}' for i in range(n))
+    lines += _ldl_body(n, '        ', lambda i, j: f'w[a + {n * i + j} * L + ln]',
+                       lambda i: f'w[b + {i} * L + ln]', checked=False)
     smallest = 'd0'
     for j in range(1, n):
         smallest = f'min({smallest}, d{j})'
     lines.append(f'        w[piv + ln] = {smallest}')
     return '\n'.join(_wrap(line) for line in lines) + '\n'
+
+
+def _ldl_body(n: int, pad: str, a_ref: Callable[[int, int], str], b_ref: Callable[[int], str],
+              checked: bool) -> list[str]:
+    """Return the lines of the unrolled L D L^T factorization and solve (:func:`generate`).
+
+    ``a_ref(i, j)`` and ``b_ref(i)`` spell the elements read and written; ``checked`` adds
+    the early ``return False`` after each pivot that is not > 0.
+    """
+    lines = []
+    for j in range(n):
+        terms = ''.join(f' - l{j}{k} * w{j}{k}' for k in range(j))
+        lines.append(f'{pad}d{j} = {a_ref(j, j)}{terms}')
+        if checked:
+            lines.append(f'{pad}if not d{j} > 0.0:')
+            lines.append(f'{pad}    return False')
+        lines.append(f'{pad}i{j} = 1.0 / d{j}')
+        for i in range(j + 1, n):
+            terms = ''.join(f' - l{i}{k} * w{j}{k}' for k in range(j))
+            lines.append(f'{pad}w{i}{j} = {a_ref(i, j)}{terms}')
+            lines.append(f'{pad}l{i}{j} = w{i}{j} * i{j}')
+    for i in range(n):  # L y = b (unit diagonal)
+        terms = ''.join(f' - l{i}{k} * y{k}' for k in range(i))
+        lines.append(f'{pad}y{i} = {b_ref(i)}{terms}')
+    for i in range(n - 1, -1, -1):  # L^T x = D^-1 y
+        terms = ''.join(f' - l{k}{i} * x{k}' for k in range(i + 1, n))
+        lines.append(f'{pad}x{i} = y{i} * i{i}{terms}')
+    lines.extend(f'{pad}{b_ref(i)} = x{i}' for i in range(n))
+    return lines
 
 
 def _wrap(line: str) -> str:
