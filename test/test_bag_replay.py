@@ -7,6 +7,7 @@ node (within REPLAY_TOL), detection of a physical parameter change by the compar
 hard-killed node's bag being readable up to its last flush.
 """
 
+import contextlib
 import os
 from pathlib import Path
 import shutil
@@ -149,26 +150,51 @@ def ros_domain():
     rclpy.try_shutdown(context=ctx)
 
 
-@pytest.mark.slow
-def test_replay_into_live_node(tmp_path, ros_domain):
-    """uvms_bag_replay --clock drives a fresh node; compare accepts it within REPLAY_TOL."""
+@contextlib.contextmanager
+def _live_node_and_replay(ros_domain, out, replay_args, **params):
+    """Run a uvms_sim node in /uvms recording to ``out`` (3 s), and uvms_bag_replay REFERENCE.
+
+    Yields (node, replay process); stops both on the way out. ``params``: more node.* values.
+    """
     from uvms_sim_ros.ros.node import UVMSSimNode
 
-    out = tmp_path / 'replayed'
     sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
         Parameter('node.record_path', value=str(out)),
         Parameter('node.duration', value=3.0),
         # the reference bag predates the current ramp: its current steps at once
         Parameter('node.current_ramp_time', value=0.0),
-        Parameter('node.real_time_factor', value=0.5)])   # 20 ms of wall time per tick
+        *(Parameter(f'node.{k}', value=v) for k, v in params.items())])
     executor = SingleThreadedExecutor(context=ros_domain)
     executor.add_node(sim)
     spin = threading.Thread(target=executor.spin, daemon=True)
     spin.start()
-    proc = subprocess.Popen([_script('uvms_bag_replay'), str(REFERENCE), '--clock'],
-                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, stdin=subprocess.DEVNULL)
+    proc = None
     try:
+        if params.get('start_paused'):
+            sim.start()
+            time.sleep(0.5)
+            assert sim.loop.sim_time == 0.0, 'paused at t = 0'
+        proc = subprocess.Popen([_script('uvms_bag_replay'), str(REFERENCE), *replay_args],
+                                env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, stdin=subprocess.DEVNULL)
+        yield sim, proc
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+        sim.stop()
+        executor.shutdown(timeout_sec=5.0)
+        spin.join(timeout=5.0)
+        sim.destroy_node()
+
+
+@pytest.mark.slow
+def test_replay_into_live_node(tmp_path, ros_domain):
+    """uvms_bag_replay --clock drives a fresh node; compare accepts it within REPLAY_TOL."""
+    out = tmp_path / 'replayed'
+    # 20 ms of wall time per tick
+    replay = _live_node_and_replay(ros_domain, out, ['--clock'], real_time_factor=0.5)
+    with replay as (sim, proc):
         line = proc.stdout.readline()          # matched and settled, waiting for /clock
         assert line.startswith('ready: 3 command topics'), line + proc.stdout.read()
         dds_helpers.wait_until(lambda: sim.count_subscribers('/clock') > 0,
@@ -180,14 +206,6 @@ def test_replay_into_live_node(tmp_path, ros_domain):
         rest, _ = proc.communicate(timeout=WAIT)
         assert proc.returncode == 0, rest
         assert 'sent 183 commands' in rest
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=10)
-        sim.stop()
-        executor.shutdown(timeout_sec=5.0)
-        spin.join(timeout=5.0)
-        sim.destroy_node()
     got = open_bag(out)
     assert len(got.cmd_wrench) == len(open_bag(REFERENCE).cmd_wrench)
     tol = sum((['--tol', t] for t in REPLAY_TOL), [])
@@ -197,39 +215,14 @@ def test_replay_into_live_node(tmp_path, ros_domain):
 
 def test_replay_resumes_a_paused_node_and_sends_nothing_late(tmp_path, ros_domain):
     """node.start_paused + uvms_bag_replay --clock --start: every command on time."""
-    from uvms_sim_ros.ros.node import UVMSSimNode
-
     out = tmp_path / 'replayed'
-    sim = UVMSSimNode(namespace='/uvms', context=ros_domain, parameter_overrides=[
-        Parameter('node.record_path', value=str(out)),
-        Parameter('node.duration', value=3.0),
-        Parameter('node.start_paused', value=True),
-        Parameter('node.current_ramp_time', value=0.0),
-        Parameter('node.real_time_factor', value=1.0)])
-    executor = SingleThreadedExecutor(context=ros_domain)
-    executor.add_node(sim)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
-    sim.start()
-    time.sleep(0.5)
-    assert sim.loop.sim_time == 0.0, 'paused at t = 0'
-    proc = subprocess.Popen([_script('uvms_bag_replay'), str(REFERENCE), '--clock', '--start'],
-                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, stdin=subprocess.DEVNULL)
-    try:
+    with _live_node_and_replay(ros_domain, out, ['--clock', '--start'], start_paused=True,
+                               real_time_factor=1.0) as (sim, proc):
         assert sim.loop.finished.wait(WAIT), 'node.duration not reached'
         text, _ = proc.communicate(timeout=WAIT)
         assert proc.returncode == 0, text
         assert 'started /uvms/uvms_sim: running at t = 0.000000 s' in text, text
         assert 'sent 183 commands, 0 late' in text and 'warning' not in text, text
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=10)
-        sim.stop()
-        executor.shutdown(timeout_sec=5.0)
-        spin.join(timeout=5.0)
-        sim.destroy_node()
     tol = sum((['--tol', t] for t in REPLAY_TOL), [])
     assert compare.main([str(REFERENCE), str(out), *tol]) == 0
 
