@@ -108,7 +108,7 @@ def undeclared_overrides(node: Node) -> tuple[list[str], list[str]]:
     ``qos_overrides.*`` belong to rclpy and are left out.
     """
     overrides = getattr(node, '_parameter_overrides', {}) or {}
-    declared = list(node._parameters)  # noqa: SLF001 - rclpy's table of declared parameters
+    declared = list(node.get_parameters_by_prefix(''))  # every declared name
     typos: list[str] = []
     foreign: list[str] = []
     for name in overrides:
